@@ -1,0 +1,20 @@
+# Sourced by every script: Debian's python first (a pyenv python3 must never reach catkin), repo root known.
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
+REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export REPO_ROOT
+export ROS_HOME="${ROS_HOME:-$REPO_ROOT/build/ros_home}"
+export ROSCONSOLE_STDOUT_LINE_BUFFERED=1
+
+# Build the workspace (incremental); extra arguments go to catkin_make.
+build_workspace()
+{
+  (cd "$REPO_ROOT" && catkin_make -DCMAKE_BUILD_TYPE=Release "$@")
+}
+
+source_workspace()
+{
+  # shellcheck disable=SC1091
+  set +u
+  source "$REPO_ROOT/devel/setup.bash"
+  set -u
+}

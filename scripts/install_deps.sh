@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package the whole stack needs (build, test, lint, figures, rviz capture).
+# Idempotent: apt-get skips what is already there. Run as root (or with sudo available).
+set -euo pipefail
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
+export DEBIAN_FRONTEND=noninteractive
+
+PACKAGES=(
+  # toolchain and tests
+  build-essential cmake libgtest-dev libgmock-dev clang clang-format clang-tidy
+  # Debian's own ROS 1
+  ros-base ros-base-dev rosbash catkin-lint
+  python3-rostest python3-roslaunch python3-rosbag python3-rosnode python3-rostopic python3-rosservice
+  python3-nav-msgs python3-geometry-msgs python3-sensor-msgs python3-std-msgs python3-diagnostic-msgs
+  python3-std-srvs python3-tf2-msgs python3-tf2-ros python3-visualization-msgs
+  libtf2-ros-dev libtf2-geometry-msgs-dev libnodelet-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev
+  libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libdiagnostic-msgs-dev libstd-srvs-dev
+  libvisualization-msgs-dev librosbag-dev tf2-tools rviz
+  # numerics
+  libeigen3-dev libceres-dev libslicot-dev liblapack-dev libblas-dev gfortran libyaml-cpp-dev
+  # simulator
+  libmrpt-maps-dev libmrpt-kinematics-dev libmrpt-obs-dev libmrpt-poses-dev libmrpt-ros1bridge-dev
+  # figures and offscreen rviz captures
+  python3-numpy python3-matplotlib python3-yaml xvfb xauth x11-utils imagemagick
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO=sudo
+echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The test command: install, build, run every unit test, rostest and lint check, then print
+# "N passed, M failed" and exit non-zero on any failure (catkin_make run_tests would exit 0).
+set -uo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
+cd "$REPO_ROOT"
+
+bash scripts/install_deps.sh || { echo "install failed"; echo "0 passed, 1 failed"; exit 1; }
+
+if ! build_workspace || ! build_workspace tests; then
+  echo "build failed"
+  echo "0 passed, 1 failed"
+  exit 1
+fi
+source_workspace
+
+rm -rf build/test_results build/lint_results
+mkdir -p build/lint_results
+(cd build && ctest --output-on-failure ${CTEST_ARGS:-})
+ctest_rc=$?
+
+bash scripts/lint.sh build/lint_results
+lint_rc=$?
+
+/usr/bin/python3 scripts/summarize_tests.py build/test_results build/lint_results --ctest-log build/Testing/Temporary/LastTest.log
+summary_rc=$?
+
+if [ $ctest_rc -ne 0 ] || [ $lint_rc -ne 0 ] || [ $summary_rc -ne 0 ]; then
+  exit 1
+fi
+exit 0

@@ -1,0 +1,121 @@
+// Control numerics for the decentralised functional observer design: ROS-free, Eigen + SLICOT + Ceres.
+//
+// Conventions (docs/observer_math.md): state feedback is u = F x, so the closed loop is A + B F
+// (SLICOT SB01BD's convention; scipy/MATLAB return K for A - B K, F = -K). Robot i's observer is
+//   z_i' = E_i z_i + L_i B_i u_i + G_i y_i,   u_i = K_i z_i + W_i y_i,   y_i = C_i S,
+// exact when (20) G C - L A + E L = 0, (21) L B_ri = 0, (22) F_i = K L + W C.
+#ifndef OBSERVER_DESIGN_NUMERICS_H
+#define OBSERVER_DESIGN_NUMERICS_H
+
+#include <Eigen/Dense>
+
+#include <complex>
+#include <string>
+#include <vector>
+
+namespace observer_design
+{
+using Matrix = Eigen::MatrixXd;
+using Vector = Eigen::VectorXd;
+using ComplexVector = Eigen::VectorXcd;
+
+/// Relative rank tolerance used throughout: sigma <= tol * sigma_max counts as zero.
+constexpr double DEFAULT_RANK_TOLERANCE = 1e-9;
+
+/// Numerical rank from a rank-revealing decomposition (SVD or COD), relative tolerance.
+int numericalRank(const Matrix& m, double relative_tolerance = DEFAULT_RANK_TOLERANCE);
+
+/// Rank of the controllability matrix computed by an orthogonal staircase (never by powers of A).
+int controllabilityRank(const Matrix& a, const Matrix& b, double relative_tolerance = DEFAULT_RANK_TOLERANCE);
+
+struct FeedbackResult
+{
+  bool ok = false;
+  std::string message;  ///< why it failed, or what was done (e.g. "B compressed from rank 4 to 3")
+  Matrix F;             ///< u = F x
+  Matrix P;             ///< Riccati solution (LQR only, else empty)
+};
+
+/// Continuous LQR, minimising int x'Qx + u'Ru, via SLICOT SB02OD. Accepts a rank-deficient B (R > 0).
+FeedbackResult solveLqr(const Matrix& a, const Matrix& b, const Matrix& q, const Matrix& r);
+
+/// Pole placement with u = F x via SLICOT SB01BD, robust to a rank-deficient B (input compressed first).
+/// `poles` must be closed under conjugation; its size must equal the state dimension.
+FeedbackResult placePoles(const Matrix& a, const Matrix& b, const ComplexVector& poles);
+
+/// Invariant zeros of the (square or not) system (A, B, C, 0), via SLICOT AB08ND. Infinite zeros are dropped.
+ComplexVector invariantZeros(const Matrix& a, const Matrix& b, const Matrix& c);
+
+/// Decentralised fixed modes of (A, {B_i}, {C_i}) among the eigenvalues of A.
+/// N <= 12: Anderson-Clements rank test over all partitions; beyond: random block-diagonal output feedback.
+ComplexVector decentralizedFixedModes(const Matrix& a, const std::vector<Matrix>& b, const std::vector<Matrix>& c);
+
+/// One robot's functional observer; order 0 is valid (then E, L, G, K are empty and u_i = W y_i).
+struct FunctionalObserver
+{
+  int order = 0;
+  Matrix E, L, G, K, W;
+};
+
+struct ObserverResiduals
+{
+  double residual_20 = 0.0;  ///< ||G C - L A + E L||_F
+  double residual_21 = 0.0;  ///< ||L B_ri||_F
+  double residual_22 = 0.0;  ///< ||F_i - K L - W C||_F
+};
+
+/// What robot i's observer is designed against.
+struct RobotProblem
+{
+  Matrix A;      ///< n x n
+  Matrix B_own;  ///< n x m_i, robot i's inputs
+  Matrix B_rest; ///< n x (m - m_i), every other robot's inputs
+  Matrix C;      ///< r_i x n
+  Matrix F_i;    ///< m_i x n, robot i's rows of F
+};
+
+ObserverResiduals observerResiduals(const RobotProblem& problem, const FunctionalObserver& observer);
+
+struct ObserverResult
+{
+  bool ok = false;
+  bool exact = false;
+  std::string method;   ///< "polewise", "kronecker", "approximate", "given"
+  std::string message;  ///< reason for failure, or notes
+  FunctionalObserver observer;
+  ObserverResiduals residuals;
+};
+
+/// Exact, minimal-order pole-wise synthesis (observer_math.md section 4.2): stable invariant zeros first,
+/// then `extra_poles` (offered besides the zeros). Fails with a reason when no exact observer exists.
+ObserverResult synthesizePolewise(const RobotProblem& problem, const std::vector<std::complex<double>>& extra_poles,
+                                  double relative_tolerance = DEFAULT_RANK_TOLERANCE);
+
+/// The paper's linear system (23) with E and K fixed (Kronecker form, section 4.1). Exact or fails.
+ObserverResult synthesizeKronecker(const RobotProblem& problem, const Matrix& e, const Matrix& k,
+                                   double relative_tolerance = DEFAULT_RANK_TOLERANCE);
+
+/// Approximate synthesis with Ceres (section 4.3): bilinear residuals, gauge ||L P_perp||^2 = p, E fixed.
+ObserverResult synthesizeApproximate(const RobotProblem& problem, const Matrix& e, int random_starts = 10,
+                                     unsigned seed = 1);
+
+struct ClosedLoop
+{
+  Matrix M;                  ///< plant + all observers, (n + sum p_i) square
+  ComplexVector eigenvalues;  ///< sorted by real part, then imaginary part
+  double spectral_abscissa = 0.0;
+};
+
+/// Full closed loop of the plant and every robot's observer (section 4.4).
+ClosedLoop closedLoop(const Matrix& a, const std::vector<Matrix>& b, const std::vector<Matrix>& c,
+                      const std::vector<FunctionalObserver>& observers);
+
+/// Largest distance of an optimal one-to-one matching between two spectra (same size); +inf if sizes differ.
+double spectrumDistance(const ComplexVector& x, const ComplexVector& y);
+
+/// Eigenvalues of a real square matrix, sorted by real part, then imaginary part.
+ComplexVector sortedEigenvalues(const Matrix& m);
+
+}  // namespace observer_design
+
+#endif  // OBSERVER_DESIGN_NUMERICS_H
