@@ -6,7 +6,7 @@
     Offline synthesis of decentralised functional observers that reproduce a global state feedback u = F S
     for a formation of unicycle robots. ROS-free at run time (Eigen, SLICOT, Ceres, yaml-cpp).
   </description>
-  <maintainer email="maintainers@formation-observers.invalid">Formation observers maintainers</maintainer>
+  <maintainer email="maintainers@example.com">Formation observers maintainers</maintainer>
   <license>BSD</license>
 
   <buildtool_depend>catkin</buildtool_depend>

@@ -1,0 +1,97 @@
+// The model builder: the paper's Section 4 matrices exactly, and the generated N-robot structure.
+#include <observer_design/model.h>
+#include <observer_design/spec.h>
+
+#include <gtest/gtest.h>
+
+using observer_design::Matrix;
+
+namespace
+{
+const std::string scenario(const std::string& name)
+{
+  return std::string(SCENARIO_DIR) + "/" + name;
+}
+}  // namespace
+
+TEST(PlatoonModel, PaperSectionFourReproducesThePapersMatricesExactly)
+{
+  const auto parsed = observer_design::parseSpecFile(scenario("paper_section4.yaml"));
+  ASSERT_TRUE(parsed.ok()) << parsed.errorText();
+  const auto& spec = parsed.spec;
+  const auto model = observer_design::buildPlatoonModel(spec.platoon_functions.H, 2, spec.nominal_speed);
+  Matrix a = Matrix::Zero(4, 4);
+  a(3, 0) = 2.0;
+  a(3, 1) = 2.0;
+  Matrix b1(4, 2), b2(4, 2);
+  b1 << 0, 1, 0, 0, 1, 0.2, 0, 0.5;
+  b2 << 0, 0, 0, 1, -1, -0.2, 0, 0.5;
+  Matrix c1(3, 4), c2(3, 4);
+  c1 << 1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
+  c2 << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
+  // Exactly: every entry is a product of spec numbers with 0 or 1, so no rounding is involved.
+  EXPECT_EQ((model.A - a).cwiseAbs().maxCoeff(), 0.0) << model.A;
+  EXPECT_EQ((model.B[0] - b1).cwiseAbs().maxCoeff(), 0.0) << model.B[0];
+  EXPECT_EQ((model.B[1] - b2).cwiseAbs().maxCoeff(), 0.0) << model.B[1];
+  EXPECT_EQ((model.C[0] - c1).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((model.C[1] - c2).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(model.states, (std::vector<std::string>{"theta_bar_1", "theta_bar_2", "h_1", "h_2"}));
+  EXPECT_EQ(model.otherInputs(0), b2);
+  EXPECT_EQ(model.otherInputs(1), b1);
+}
+
+TEST(PlatoonModel, GeneratedChainHasTheDocumentedStructure)
+{
+  const int n_robots = 4;
+  const double alpha = 0.2, beta = 0.5, a = 2.0;
+  const std::vector<std::array<int, 2>> chain = {{0, 1}, {1, 2}, {2, 3}};
+  const Matrix h = observer_design::generatedPlatoonH(n_robots, chain, alpha, beta);
+  ASSERT_EQ(h.rows(), 2 * n_robots - 1);
+  ASSERT_EQ(h.cols(), 3 * n_robots);
+  // Row 1 (second along-track difference): xi_2 - xi_3 + alpha (theta_2 - theta_3).
+  EXPECT_EQ(h(1, 1), 1.0);
+  EXPECT_EQ(h(1, 2), -1.0);
+  EXPECT_EQ(h(1, 2 * n_robots + 1), alpha);
+  EXPECT_EQ(h(1, 2 * n_robots + 2), -alpha);
+  // Last row: centroid of the look-ahead points across track.
+  for (int j = 0; j < n_robots; ++j)
+  {
+    EXPECT_EQ(h(6, n_robots + j), 1.0);
+    EXPECT_EQ(h(6, 2 * n_robots + j), beta);
+    EXPECT_EQ(h(6, j), 0.0);
+  }
+  const auto model = observer_design::buildPlatoonModel(h, n_robots, a);
+  const int n = 3 * n_robots - 1;
+  ASSERT_EQ(model.stateDimension(), n);
+  // A: a H_eta in the h rows, theta columns; zero elsewhere.
+  EXPECT_EQ(model.A.topRows(n_robots).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(model.A.rightCols(n - n_robots).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(model.A(n_robots + 3, 0), a);  // first cross-track difference: eta_1 - eta_2
+  EXPECT_EQ(model.A(n_robots + 3, 1), -a);
+  // B_j: omega_j drives theta_bar_j; v_bar_j enters only the along-track differences.
+  for (int j = 0; j < n_robots; ++j)
+  {
+    EXPECT_EQ(model.B[j](j, 1), 1.0);
+    EXPECT_EQ(model.B[j].block(n_robots + n_robots - 1, 0, n_robots, 1).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ(model.C[j].rows(), 2 * n_robots);
+    EXPECT_EQ(model.C[j](0, j), 1.0);
+  }
+  EXPECT_EQ(model.stackedB().cols(), 2 * n_robots);
+  const auto problem = model.robotProblem(2, Matrix::Ones(2 * n_robots, n));
+  EXPECT_EQ(problem.B_rest.cols(), 2 * (n_robots - 1));
+  EXPECT_EQ(problem.F_i.rows(), 2);
+}
+
+TEST(PlatoonModel, StarTreeDifferencesTheLeaderWithEveryOtherRobot)
+{
+  const Matrix h = observer_design::generatedPlatoonH(3, {{0, 1}, {0, 2}}, 0.0, 0.12);
+  EXPECT_EQ(h(1, 0), 1.0);
+  EXPECT_EQ(h(1, 2), -1.0);
+  EXPECT_EQ(h(1, 1), 0.0);
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
