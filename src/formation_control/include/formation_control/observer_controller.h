@@ -1,0 +1,112 @@
+// Robot i's decentralised controller (DESIGN.md section 6): y_i = [theta_bar_i; h], u_i = K z + W y,
+// v = a + u(0), omega = u(1), clamped to the velocity and acceleration limits; the observer
+// z' = E z + L B_i u_applied + G y is discretised exactly (zero-order hold) at the step's dt and is
+// driven by the input actually applied. Also the centralised baseline u = F S with the same clamps.
+#ifndef FORMATION_CONTROL_OBSERVER_CONTROLLER_H
+#define FORMATION_CONTROL_OBSERVER_CONTROLLER_H
+
+#include "formation_control/design.h"
+
+#include <string>
+#include <vector>
+
+namespace formation_control
+{
+/// A unicycle command.
+struct VelocityCommand
+{
+  double linear = 0.0;   ///< v [m/s]
+  double angular = 0.0;  ///< omega [rad/s]
+};
+
+/// Clamps a demanded command to |v| <= v_max, |omega| <= omega_max and to the acceleration limits
+/// relative to the previously applied command over dt [s].
+class VelocityLimiter
+{
+public:
+  explicit VelocityLimiter(const Limits& limits = Limits()) : limits_(limits) {}
+  /// Returns the command to apply; `saturated` says whether any limit was active.
+  VelocityCommand limit(const VelocityCommand& demand, double dt, bool* saturated = nullptr);
+  /// The last applied command (the reference for the acceleration limits).
+  const VelocityCommand& last() const { return last_; }
+  void reset(const VelocityCommand& current) { last_ = current; }
+
+private:
+  Limits limits_;
+  VelocityCommand last_;
+};
+
+/// Exact zero-order-hold discretisation of z' = E z + w: z+ = Ad z + Gamma w over dt.
+struct ZohDiscretisation
+{
+  double dt = 0.0;
+  Matrix Ad;     ///< exp(E dt)
+  Matrix Gamma;  ///< int_0^dt exp(E s) ds
+  void compute(const Matrix& e, double step);
+};
+
+struct ControllerStep
+{
+  VelocityCommand demand;   ///< before the clamps
+  VelocityCommand applied;  ///< what the robot is told (and what the observer integrates)
+  bool saturated = false;
+};
+
+class ObserverController
+{
+public:
+  /// `robot_index` in design.robots; throws std::invalid_argument if out of range.
+  ObserverController(const Design& design, int robot_index);
+
+  /// Forgets the observer state: the next step re-initialises z = L pinv(C) y.
+  void reset();
+  bool initialized() const { return initialized_; }
+
+  /// One control period of dt [s] > 0 with y = [theta_bar_i; h] (size 1 + k, finite; the caller checks).
+  ControllerStep step(const Vector& y, double dt);
+
+  /// At a schedule event: shifts z by L times the jump of S the robot can infer, i.e. the broadcast's
+  /// jump of h and its own heading jump (-heading_change [rad], the same for every robot).
+  void applyEventJump(const Vector& h_jump, double heading_change);
+
+  /// Sets the last applied command (e.g. from odometry when (re)starting), the acceleration reference.
+  void resetApplied(const VelocityCommand& current) { limiter_.reset(current); }
+
+  const Vector& observerState() const { return z_; }
+  int order() const { return gains_.order; }
+  int measurementCount() const { return measurement_count_; }
+  const std::string& robot() const { return robot_; }
+
+private:
+  std::string robot_;
+  int robot_count_;
+  int measurement_count_;
+  double nominal_speed_;
+  ObserverGains gains_;
+  Matrix LB_;        ///< L_i B_i, p x 2
+  Matrix init_map_;  ///< L_i pinv(C_i), p x r
+  VelocityLimiter limiter_;
+  ZohDiscretisation zoh_;
+  Vector z_;
+  Vector forcing_;  ///< scratch, p
+  bool initialized_ = false;
+};
+
+/// The centralised baseline: u = F S for all robots, each clamped like the observer controller.
+class CentralizedController
+{
+public:
+  explicit CentralizedController(const Design& design);
+  /// S = [theta_bar; h] (size n); returns one command per robot.
+  std::vector<ControllerStep> step(const Vector& s, double dt);
+  void resetApplied(int robot_index, const VelocityCommand& current) { limiters_[robot_index].reset(current); }
+
+private:
+  Matrix F_;
+  double nominal_speed_;
+  std::vector<VelocityLimiter> limiters_;
+};
+
+}  // namespace formation_control
+
+#endif  // FORMATION_CONTROL_OBSERVER_CONTROLLER_H

@@ -1,0 +1,11 @@
+# One control step of a robot's observer controller (or, per robot, of the centralised baseline).
+std_msgs/Header header
+string robot
+bool running                 # false: the robot is stopped; status says why
+string status
+float64[] z                  # observer state (empty for order 0 or the centralised baseline)
+float64[] y                  # measurement [theta_bar_i, h_1..h_k]
+geometry_msgs/Twist demand   # before the clamps
+geometry_msgs/Twist applied  # sent on cmd_vel, and integrated by the observer
+bool saturated
+uint32 event_id              # latest schedule event seen

@@ -1,0 +1,15 @@
+# The exogenous unit's broadcast (platoon_broadcaster): the platoon-level functions every robot's
+# observer controller needs, and nothing about any single robot's position.
+std_msgs/Header header           # stamp: time of the poses used; frame_id: the map frame
+string shape                     # active shape
+float64 path_heading             # b [rad] of the active path segment
+geometry_msgs/Point path_point   # a point of the active path line, in the map frame [m]
+string[] robots                  # order of theta_bar (the design's robot order)
+float64[] theta_bar              # per robot, wrap(theta - b) in (-pi, pi] [rad]
+float64[] h                      # the platoon functions h_1..h_k
+uint32 event_id                  # number of schedule events applied so far
+bool event                       # true in the broadcast in which event_id changed
+float64[] event_jump_h           # h_after - h_before of the latest event, on the same poses
+float64 event_heading_change     # wrap(b_after - b_before) of the latest event [rad]
+bool halt                        # true: every controller must stop; halt_reason says why
+string halt_reason
