@@ -1,0 +1,41 @@
+// AmigoBot figures (docs/simulator_notes.md section 4: AriaCoda params/amigo.p, Stage pioneer.inc).
+#ifndef AMIGOBOT_SIM_AMIGOBOT_MODEL_H
+#define AMIGOBOT_SIM_AMIGOBOT_MODEL_H
+
+#include <array>
+#include <cmath>
+
+#include "amigobot_sim/geometry.h"
+
+namespace amigobot_sim
+{
+constexpr double AMIGOBOT_RADIUS = 0.18;  ///< swing radius [m], used for collisions and sonar echoes
+constexpr int AMIGOBOT_SONAR_COUNT = 8;
+constexpr double AMIGOBOT_SONAR_MAX_RANGE = 5.0;  ///< ARIA ArSonarDevice max range [m]
+
+/// Velocity and acceleration limits (defaults: AmigoBot absolute maxima, ARIA's fallback accelerations).
+struct MotionLimits
+{
+  double max_linear_speed{1.0};                    ///< m/s
+  double max_angular_speed{300.0 * M_PI / 180.0};  ///< rad/s
+  double max_linear_acceleration{0.3};             ///< m/s^2
+  double max_angular_acceleration{1.75};           ///< rad/s^2 (100 deg/s^2)
+};
+
+/// Transducer poses of the classic AmigoBot (amigo.p SonarUnit lines), in base_link: x, y [m], heading [rad].
+inline std::array<Pose2D, AMIGOBOT_SONAR_COUNT> amigobotSonarPoses()
+{
+  constexpr double DEG = M_PI / 180.0;
+  return {{{0.076, 0.100, 90 * DEG},
+           {0.125, 0.075, 41 * DEG},
+           {0.150, 0.030, 15 * DEG},
+           {0.150, -0.030, -15 * DEG},
+           {0.125, -0.075, -41 * DEG},
+           {0.076, -0.100, -90 * DEG},
+           {-0.140, -0.058, -145 * DEG},
+           {-0.140, 0.058, 145 * DEG}}};
+}
+
+}  // namespace amigobot_sim
+
+#endif  // AMIGOBOT_SIM_AMIGOBOT_MODEL_H

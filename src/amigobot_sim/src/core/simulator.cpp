@@ -1,0 +1,412 @@
+#include "amigobot_sim/simulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+
+namespace amigobot_sim
+{
+namespace
+{
+constexpr double TIME_EPSILON = 1e-9;  // s, absorbs rounding of step multiples
+
+uint64_t splitMix64(uint64_t x)
+{
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+void requirePositive(double value, const char* name)
+{
+  if (!(value > 0.0) || !std::isfinite(value))
+  {
+    throw std::invalid_argument(std::string(name) + " must be a positive finite number (got " + std::to_string(value) +
+                                ")");
+  }
+}
+
+void requireNonNegative(double value, const char* name)
+{
+  if (!(value >= 0.0) || !std::isfinite(value))
+  {
+    throw std::invalid_argument(std::string(name) + " must be a finite number >= 0 (got " + std::to_string(value) +
+                                ")");
+  }
+}
+
+double distance2d(const Pose2D& a, const Pose2D& b)
+{
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
+
+bool finitePose(const Pose2D& p)
+{
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
+}
+}  // namespace
+
+void validate(const SimulatorConfig& config)
+{
+  requirePositive(config.step, "step");
+  if (config.step > 0.1)
+  {
+    throw std::invalid_argument("step must be at most 0.1 s (got " + std::to_string(config.step) + ")");
+  }
+  requirePositive(config.limits.max_linear_speed, "limits.max_linear_speed");
+  requirePositive(config.limits.max_angular_speed, "limits.max_angular_speed");
+  requirePositive(config.limits.max_linear_acceleration, "limits.max_linear_acceleration");
+  requirePositive(config.limits.max_angular_acceleration, "limits.max_angular_acceleration");
+  requirePositive(config.watchdog_timeout, "watchdog_timeout");
+  requirePositive(config.robot_radius, "robot_radius");
+  const auto& n = config.odometry_noise;
+  requireNonNegative(n.linear_variance_per_meter, "odometry_noise.linear_variance_per_meter");
+  requireNonNegative(n.linear_variance_per_radian, "odometry_noise.linear_variance_per_radian");
+  requireNonNegative(n.angular_variance_per_radian, "odometry_noise.angular_variance_per_radian");
+  requireNonNegative(n.angular_variance_per_meter, "odometry_noise.angular_variance_per_meter");
+  requireNonNegative(n.linear_scale_error_std, "odometry_noise.linear_scale_error_std");
+  requireNonNegative(n.angular_scale_error_std, "odometry_noise.angular_scale_error_std");
+  const auto& s = config.sonar;
+  requireNonNegative(s.beam_width, "sonar beam width");
+  if (s.beam_width >= M_PI)
+  {
+    throw std::invalid_argument("sonar beam width must be below 180 deg");
+  }
+  requirePositive(s.ray_spacing, "sonar ray spacing");
+  requirePositive(s.max_range, "sonar_max_range");
+  requireNonNegative(s.min_range, "sonar_min_range");
+  if (s.min_range >= s.max_range)
+  {
+    throw std::invalid_argument("sonar_min_range must be below sonar_max_range");
+  }
+  requireNonNegative(s.rate, "sonar_rate");
+  requireNonNegative(s.range_noise_std, "sonar_noise_std");
+  std::set<int> order(s.firing_order.begin(), s.firing_order.end());
+  if (order.size() != AMIGOBOT_SONAR_COUNT || *order.begin() != 0 || *order.rbegin() != AMIGOBOT_SONAR_COUNT - 1)
+  {
+    throw std::invalid_argument("sonar_firing_order must be a permutation of 0..7");
+  }
+  for (const auto& pose : s.transducers)
+  {
+    if (!finitePose(pose))
+    {
+      throw std::invalid_argument("sonar transducer poses must be finite");
+    }
+  }
+}
+
+Simulator::Simulator(const SimulatorConfig& config, const std::vector<RobotSpec>& robots,
+                     std::shared_ptr<const World> world)
+  : config_(config), specs_(robots), world_(std::move(world))
+{
+  validate(config_);
+  if (!world_)
+  {
+    throw std::invalid_argument("world must not be null (use an empty World)");
+  }
+  std::set<std::string> names;
+  for (const auto& robot : specs_)
+  {
+    if (robot.name.empty() || !names.insert(robot.name).second)
+    {
+      throw std::invalid_argument("robot names must be non-empty and unique ('" + robot.name + "')");
+    }
+    if (!finitePose(robot.initial_pose))
+    {
+      throw std::invalid_argument("initial pose of '" + robot.name + "' is not finite");
+    }
+  }
+  robots_.resize(specs_.size());
+  for (size_t i = 0; i < specs_.size(); ++i)
+  {
+    odometry_.emplace_back(config_.odometry_noise, robotSeed(i));
+  }
+  resetRobots();
+}
+
+uint64_t Simulator::robotSeed(size_t robot) const
+{
+  return splitMix64(config_.seed ^ splitMix64(robot + 1));
+}
+
+long Simulator::find(const std::string& name) const
+{
+  for (size_t i = 0; i < specs_.size(); ++i)
+  {
+    if (specs_[i].name == name)
+    {
+      return static_cast<long>(i);
+    }
+  }
+  return -1;
+}
+
+void Simulator::resetRobots()
+{
+  for (size_t i = 0; i < robots_.size(); ++i)
+  {
+    RobotState fresh;
+    fresh.ground_truth = specs_[i].initial_pose;
+    fresh.ground_truth.theta = wrapAngle(fresh.ground_truth.theta);
+    fresh.motors_enabled = config_.motors_enabled;
+    fresh.collisions = robots_[i].collisions;  // counters survive a reset
+    fresh.watchdog_stops = robots_[i].watchdog_stops;
+    fresh.rejected_commands = robots_[i].rejected_commands;
+    robots_[i] = fresh;
+    odometry_[i].reset(robotSeed(i));
+  }
+  robot_contacts_.assign(robots_.size(), std::vector<char>(robots_.size(), 0));
+  wall_contacts_.assign(robots_.size(), 0);
+  sonar_noise_.seed(splitMix64(config_.seed ^ 0x5A5A5A5AULL));
+  unit_normal_.reset();
+}
+
+bool Simulator::setCommand(size_t robot, double v, double omega)
+{
+  RobotState& r = robots_.at(robot);
+  r.last_command_time = time();
+  if (!std::isfinite(v) || !std::isfinite(omega))
+  {
+    ++r.rejected_commands;
+    r.command_v = 0.0;
+    r.command_omega = 0.0;
+    return false;
+  }
+  r.command_v = std::clamp(v, -config_.limits.max_linear_speed, config_.limits.max_linear_speed);
+  r.command_omega = std::clamp(omega, -config_.limits.max_angular_speed, config_.limits.max_angular_speed);
+  return true;
+}
+
+void Simulator::setMotorsEnabled(size_t robot, bool enabled)
+{
+  robots_.at(robot).motors_enabled = enabled;
+}
+
+bool Simulator::setPose(size_t robot, const Pose2D& pose)
+{
+  if (!finitePose(pose))
+  {
+    return false;
+  }
+  RobotState& r = robots_.at(robot);
+  r.ground_truth = {pose.x, pose.y, wrapAngle(pose.theta)};
+  r.v = 0.0;
+  r.omega = 0.0;
+  odometry_.at(robot).setPose(relative(specs_[robot].initial_pose, r.ground_truth));
+  return true;
+}
+
+uint64_t Simulator::runUntil(double time)
+{
+  uint64_t taken = 0;
+  while (static_cast<double>(steps_ + 1) * config_.step <= time + TIME_EPSILON)
+  {
+    step();
+    ++taken;
+  }
+  return taken;
+}
+
+double Simulator::wallClearance(const Pose2D& pose) const
+{
+  // Distance from the centre to the nearest obstacle, looked for only slightly beyond the footprint.
+  return world_->nearestObstacle(pose.x, pose.y, config_.robot_radius + 0.05);
+}
+
+void Simulator::step()
+{
+  const double dt = config_.step;
+  const double now = time();
+  struct Saved
+  {
+    Pose2D ground_truth;
+    Pose2D odometry;
+  };
+  std::vector<Saved> before(robots_.size());
+  for (size_t i = 0; i < robots_.size(); ++i)
+  {
+    RobotState& r = robots_[i];
+    before[i] = {r.ground_truth, odometry_[i].pose()};
+    double target_v = 0.0;
+    double target_omega = 0.0;
+    const bool fresh =
+        r.last_command_time >= 0.0 && now - r.last_command_time <= config_.watchdog_timeout + TIME_EPSILON;
+    if (!fresh && !r.watchdog_stopped)
+    {
+      ++r.watchdog_stops;
+    }
+    r.watchdog_stopped = !fresh;
+    if (fresh && r.motors_enabled)
+    {
+      target_v = r.command_v;
+      target_omega = r.command_omega;
+    }
+    if (!r.motors_enabled)
+    {
+      // Motors off: the wheels are not driven; the robot stops at once rather than coasting.
+      r.v = 0.0;
+      r.omega = 0.0;
+    }
+    const RampStep v = rampToward(r.v, target_v, config_.limits.max_linear_acceleration, dt);
+    const RampStep w = rampToward(r.omega, target_omega, config_.limits.max_angular_acceleration, dt);
+    r.ground_truth = integrateArc(r.ground_truth, v.mean, w.mean, dt);
+    odometry_[i].addIncrement(v.mean * dt, w.mean * dt, dt);
+    r.v = v.end;
+    r.omega = w.end;
+  }
+  ++steps_;
+
+  // Collisions: put back (and stop) every robot whose move brought it closer to something it touches. Repeat,
+  // because putting one robot back can uncover a contact with another one that also moved.
+  new_collisions_.clear();
+  const size_t n = robots_.size();
+  std::vector<char> reverted(n, 0);
+  std::vector<char> wall_touch(n, 0);
+  std::vector<std::vector<char>> pair_touch(n, std::vector<char>(n, 0));
+  auto revert = [&](size_t i) {
+    if (!reverted[i])
+    {
+      reverted[i] = 1;
+      robots_[i].ground_truth = before[i].ground_truth;
+      odometry_[i].setPose(before[i].odometry);
+      robots_[i].v = 0.0;
+      robots_[i].omega = 0.0;
+      return true;
+    }
+    return false;
+  };
+  const double contact_distance = 2.0 * config_.robot_radius;
+  for (size_t pass = 0; pass <= n; ++pass)
+  {
+    bool changed = false;
+    for (size_t i = 0; i < n; ++i)
+    {
+      for (size_t j = i + 1; j < n; ++j)
+      {
+        const Pose2D& a = robots_[i].ground_truth;
+        const Pose2D& b = robots_[j].ground_truth;
+        const double distance = std::hypot(a.x - b.x, a.y - b.y);
+        if (distance >= contact_distance)
+        {
+          continue;
+        }
+        const Pose2D& a0 = before[i].ground_truth;
+        const Pose2D& b0 = before[j].ground_truth;
+        const double distance_before = std::hypot(a0.x - b0.x, a0.y - b0.y);
+        if (distance < distance_before - 1e-12)
+        {
+          pair_touch[i][j] = 1;
+          changed = revert(i) || changed;
+          changed = revert(j) || changed;
+        }
+      }
+    }
+    if (!world_->empty())
+    {
+      for (size_t i = 0; i < n; ++i)
+      {
+        if (reverted[i])
+        {
+          continue;
+        }
+        const double clearance = wallClearance(robots_[i].ground_truth);
+        if (clearance < config_.robot_radius && clearance < wallClearance(before[i].ground_truth) - 1e-12)
+        {
+          wall_touch[i] = 1;
+          changed = revert(i) || changed;
+        }
+      }
+    }
+    if (!changed)
+    {
+      break;
+    }
+  }
+  // A contact lasts until the robot has moved clear by CONTACT_RELEASE, so a robot stalled against an obstacle (which
+  // creeps up to it again and again) is one event, not one per bounce.
+  constexpr double CONTACT_RELEASE = 0.02;  // m
+  for (size_t i = 0; i < n; ++i)
+  {
+    const bool wall_now = wall_touch[i] || (wall_contacts_[i] && wallClearance(robots_[i].ground_truth) <
+                                                                     config_.robot_radius + CONTACT_RELEASE);
+    if (wall_touch[i] && !wall_contacts_[i])
+    {
+      new_collisions_.push_back({time(), i, -1});
+      ++robots_[i].collisions;
+      ++collision_count_;
+    }
+    wall_contacts_[i] = wall_now;
+    robots_[i].in_contact = wall_now;
+  }
+  for (size_t i = 0; i < n; ++i)
+  {
+    for (size_t j = i + 1; j < n; ++j)
+    {
+      const bool pair_now =
+          pair_touch[i][j] || (robot_contacts_[i][j] && distance2d(robots_[i].ground_truth, robots_[j].ground_truth) <
+                                                            contact_distance + CONTACT_RELEASE);
+      if (pair_touch[i][j] && !robot_contacts_[i][j])
+      {
+        new_collisions_.push_back({time(), i, static_cast<long>(j)});
+        ++robots_[i].collisions;
+        ++robots_[j].collisions;
+        ++collision_count_;
+      }
+      robot_contacts_[i][j] = pair_now;
+      if (pair_now)
+      {
+        robots_[i].in_contact = true;
+        robots_[j].in_contact = true;
+      }
+    }
+  }
+  fireSonars();
+}
+
+void Simulator::fireSonars()
+{
+  sonar_readings_.clear();
+  const SonarConfig& sonar = config_.sonar;
+  if (!(sonar.rate > 0.0) || robots_.empty())
+  {
+    return;
+  }
+  const double slots_per_second = sonar.sequential ? sonar.rate * AMIGOBOT_SONAR_COUNT : sonar.rate;
+  const double now = time();
+  bool discs_ready = false;
+  while (static_cast<double>(next_sonar_slot_) / slots_per_second <= now + TIME_EPSILON)
+  {
+    if (!discs_ready)
+    {
+      discs_scratch_.clear();
+      for (const auto& r : robots_)
+      {
+        discs_scratch_.push_back({r.ground_truth.x, r.ground_truth.y, config_.robot_radius});
+      }
+      discs_ready = true;
+    }
+    const uint64_t slot = next_sonar_slot_++;
+    const int first = sonar.sequential ? static_cast<int>(slot % AMIGOBOT_SONAR_COUNT) : 0;
+    const int count = sonar.sequential ? 1 : AMIGOBOT_SONAR_COUNT;
+    for (size_t i = 0; i < robots_.size(); ++i)
+    {
+      for (int k = first; k < first + count; ++k)
+      {
+        const int transducer = sonar.firing_order[k];
+        const Pose2D sensor = compose(robots_[i].ground_truth, sonar.transducers[transducer]);
+        double range = sonarEcho(*world_, discs_scratch_, i, sensor, sonar);
+        if (std::isfinite(range) && sonar.range_noise_std > 0.0)
+        {
+          range =
+              std::clamp(range + sonar.range_noise_std * unit_normal_(sonar_noise_), sonar.min_range, sonar.max_range);
+        }
+        sonar_readings_.push_back({i, transducer, now, range});
+      }
+    }
+  }
+}
+
+}  // namespace amigobot_sim

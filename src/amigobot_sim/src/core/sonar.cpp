@@ -1,0 +1,94 @@
+#include "amigobot_sim/sonar.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace amigobot_sim
+{
+namespace
+{
+constexpr double INF = std::numeric_limits<double>::infinity();
+
+// First intersection t >= 0 of the ray origin + t (cos a, sin a) with the disc, or +infinity.
+double rayDisc(double ox, double oy, double angle, const Disc& disc)
+{
+  const double dx = std::cos(angle);
+  const double dy = std::sin(angle);
+  const double cx = disc.x - ox;
+  const double cy = disc.y - oy;
+  const double along = cx * dx + cy * dy;
+  const double across_sq = cx * cx + cy * cy - along * along;
+  const double r_sq = disc.radius * disc.radius;
+  if (across_sq > r_sq)
+  {
+    return INF;
+  }
+  const double half_chord = std::sqrt(r_sq - across_sq);
+  const double t_near = along - half_chord;
+  if (t_near >= 0.0)
+  {
+    return t_near;
+  }
+  return along + half_chord >= 0.0 ? 0.0 : INF;  // origin inside the disc, or the disc is behind
+}
+}  // namespace
+
+double discInCone(double origin_x, double origin_y, double heading, double half_width, const Disc& disc)
+{
+  const double cx = disc.x - origin_x;
+  const double cy = disc.y - origin_y;
+  const double centre_distance = std::hypot(cx, cy);
+  if (centre_distance <= disc.radius)
+  {
+    return 0.0;
+  }
+  // The distance to the origin restricted to the disc is smallest along the direction of the centre; if that
+  // direction is inside the cone it is the answer, otherwise the minimum lies on one of the cone's edges.
+  const double bearing = wrapAngle(std::atan2(cy, cx) - heading);
+  if (std::abs(bearing) <= half_width)
+  {
+    return centre_distance - disc.radius;
+  }
+  return std::min(rayDisc(origin_x, origin_y, heading - half_width, disc),
+                  rayDisc(origin_x, origin_y, heading + half_width, disc));
+}
+
+double sonarEcho(const World& world, const std::vector<Disc>& discs, size_t own_disc, const Pose2D& sensor,
+                 const SonarConfig& config)
+{
+  const double half_width = 0.5 * config.beam_width;
+  double nearest = INF;
+  for (size_t i = 0; i < discs.size(); ++i)
+  {
+    if (i == own_disc)
+    {
+      continue;
+    }
+    const Disc& disc = discs[i];
+    // Cheap reject before the exact cone test.
+    if (std::hypot(disc.x - sensor.x, disc.y - sensor.y) - disc.radius > config.max_range)
+    {
+      continue;
+    }
+    nearest = std::min(nearest, discInCone(sensor.x, sensor.y, sensor.theta, half_width, disc));
+  }
+  if (!world.empty())
+  {
+    // Symmetric fan of rays including both edges; the minimum over all valid rays (not "the first ray decides").
+    const int gaps = std::max(1, static_cast<int>(std::ceil(config.beam_width / config.ray_spacing - 1e-9)));
+    const double limit = std::min(config.max_range, nearest);
+    for (int i = 0; i <= gaps; ++i)
+    {
+      const double angle = sensor.theta - half_width + config.beam_width * i / gaps;
+      nearest = std::min(nearest, world.castRay(sensor.x, sensor.y, angle, std::min(limit, nearest)));
+    }
+  }
+  if (nearest > config.max_range)
+  {
+    return INF;
+  }
+  return std::max(nearest, config.min_range);
+}
+
+}  // namespace amigobot_sim

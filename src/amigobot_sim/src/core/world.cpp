@@ -1,0 +1,591 @@
+#include "amigobot_sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+namespace amigobot_sim
+{
+namespace
+{
+constexpr double INF = std::numeric_limits<double>::infinity();
+
+// Felzenszwalb-Huttenlocher 1D squared distance transform of f (unit spacing) into d; v and z are work space of
+// sizes n and n + 1.
+void distanceTransform1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int>& v,
+                         std::vector<double>& z)
+{
+  const int n = static_cast<int>(f.size());
+  int k = 0;
+  v[0] = 0;
+  z[0] = -INF;
+  z[1] = INF;
+  auto intersection = [&f](int q, int p) {
+    return ((f[q] + static_cast<double>(q) * q) - (f[p] + static_cast<double>(p) * p)) / (2.0 * (q - p));
+  };
+  for (int q = 1; q < n; ++q)
+  {
+    double s = intersection(q, v[k]);
+    while (s <= z[k])
+    {
+      --k;
+      s = intersection(q, v[k]);
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = INF;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q)
+  {
+    while (z[k + 1] < q)
+    {
+      ++k;
+    }
+    const double diff = q - v[k];
+    d[q] = diff * diff + f[v[k]];
+  }
+}
+
+// Distance from point (px, py) to the axis-aligned square [x0, x0 + side] x [y0, y0 + side].
+double pointToSquare(double px, double py, double x0, double y0, double side)
+{
+  const double dx = std::max({x0 - px, 0.0, px - (x0 + side)});
+  const double dy = std::max({y0 - py, 0.0, py - (y0 + side)});
+  return std::hypot(dx, dy);
+}
+
+std::string dirName(const std::string& path)
+{
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+// Reads a binary (P5, 8 or 16 bit) or ASCII (P2) PGM. Values are scaled to [0, 1] (1 = white).
+void readPgm(const std::string& path, int& width, int& height, std::vector<float>& values)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+  {
+    throw std::runtime_error("cannot open map image '" + path + "'");
+  }
+  auto next_token = [&in, &path]() {
+    std::string token;
+    while (in >> std::ws && in.peek() == '#')
+    {
+      std::string comment;
+      std::getline(in, comment);
+    }
+    if (!(in >> token))
+    {
+      throw std::runtime_error("truncated PGM header in '" + path + "'");
+    }
+    return token;
+  };
+  const std::string magic = next_token();
+  if (magic != "P5" && magic != "P2")
+  {
+    throw std::runtime_error("map image '" + path + "' is not a PGM (P5/P2); got magic '" + magic + "'");
+  }
+  try
+  {
+    width = std::stoi(next_token());
+    height = std::stoi(next_token());
+    const int max_value = std::stoi(next_token());
+    if (width <= 0 || height <= 0 || max_value <= 0 || max_value > 65535)
+    {
+      throw std::runtime_error("bad size or maximum value");
+    }
+    values.assign(static_cast<size_t>(width) * height, 0.0f);
+    if (magic == "P5")
+    {
+      in.get();  // the single whitespace after the header
+      const int bytes = max_value > 255 ? 2 : 1;
+      std::vector<unsigned char> raw(values.size() * bytes);
+      if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
+      {
+        throw std::runtime_error("truncated pixel data");
+      }
+      for (size_t i = 0; i < values.size(); ++i)
+      {
+        const int pixel = bytes == 2 ? (raw[2 * i] << 8) | raw[2 * i + 1] : raw[i];
+        values[i] = static_cast<float>(pixel) / static_cast<float>(max_value);
+      }
+    }
+    else
+    {
+      for (float& value : values)
+      {
+        value = static_cast<float>(std::stoi(next_token())) / static_cast<float>(max_value);
+      }
+    }
+  }
+  catch (const std::logic_error& e)  // std::stoi
+  {
+    throw std::runtime_error("malformed PGM '" + path + "': " + e.what());
+  }
+  catch (const std::runtime_error& e)
+  {
+    throw std::runtime_error("malformed PGM '" + path + "': " + e.what());
+  }
+}
+
+World loadMapServerYaml(const YAML::Node& root, const std::string& path)
+{
+  auto required = [&root, &path](const char* key) {
+    if (!root[key])
+    {
+      throw std::runtime_error("map file '" + path + "': missing key '" + key + "'");
+    }
+    return root[key];
+  };
+  std::string image = required("image").as<std::string>();
+  if (image.empty() || image[0] != '/')
+  {
+    image = dirName(path) + "/" + image;
+  }
+  const double resolution = required("resolution").as<double>();
+  const auto origin = required("origin").as<std::vector<double>>();
+  if (!(resolution > 0.0) || !std::isfinite(resolution))
+  {
+    throw std::runtime_error("map file '" + path + "': 'resolution' must be a positive number of metres");
+  }
+  if (origin.size() != 3 || !std::isfinite(origin[0]) || !std::isfinite(origin[1]))
+  {
+    throw std::runtime_error("map file '" + path + "': 'origin' must be [x, y, yaw]");
+  }
+  if (std::abs(origin[2]) > 1e-9)
+  {
+    throw std::runtime_error("map file '" + path + "': a rotated origin (yaw != 0) is not supported");
+  }
+  const bool negate = root["negate"] ? root["negate"].as<int>() != 0 : false;
+  const double occupied_thresh = root["occupied_thresh"] ? root["occupied_thresh"].as<double>() : 0.65;
+  const double free_thresh = root["free_thresh"] ? root["free_thresh"].as<double>() : 0.196;
+
+  int width = 0;
+  int height = 0;
+  std::vector<float> pixels;
+  readPgm(image, width, height, pixels);
+
+  auto grid = std::make_unique<mrpt::maps::COccupancyGridMap2D>(
+      static_cast<float>(origin[0]), static_cast<float>(origin[0] + width * resolution), static_cast<float>(origin[1]),
+      static_cast<float>(origin[1] + height * resolution), static_cast<float>(resolution));
+  const int size_x = static_cast<int>(grid->getSizeX());
+  const int size_y = static_cast<int>(grid->getSizeY());
+  for (int row = 0; row < height; ++row)
+  {
+    for (int col = 0; col < width; ++col)
+    {
+      const float white = pixels[static_cast<size_t>(row) * width + col];
+      const double occupancy = negate ? white : 1.0 - white;  // map_server's convention
+      float p_free = 0.5f;                                    // unknown
+      if (occupancy > occupied_thresh)
+      {
+        p_free = 0.0f;
+      }
+      else if (occupancy < free_thresh)
+      {
+        p_free = 1.0f;
+      }
+      const int cy = height - 1 - row;  // image row 0 is the top (largest y)
+      if (col < size_x && cy < size_y)
+      {
+        grid->setCell(col, cy, p_free);
+      }
+    }
+  }
+  return World(std::move(grid));
+}
+
+std::vector<double> numberList(const YAML::Node& node, size_t expected, const std::string& where)
+{
+  if (!node.IsSequence() || node.size() != expected)
+  {
+    throw std::runtime_error(where + " must be a list of " + std::to_string(expected) + " numbers");
+  }
+  std::vector<double> values;
+  for (const auto& item : node)
+  {
+    values.push_back(item.as<double>());
+    if (!std::isfinite(values.back()))
+    {
+      throw std::runtime_error(where + " contains a non-finite number");
+    }
+  }
+  return values;
+}
+
+}  // namespace
+
+World::World(std::unique_ptr<mrpt::maps::COccupancyGridMap2D> grid, float free_below) : grid_(std::move(grid))
+{
+  if (grid_)
+  {
+    buildMasks(free_below);
+  }
+}
+
+void World::buildMasks(float free_below)
+{
+  size_x_ = static_cast<int>(grid_->getSizeX());
+  size_y_ = static_cast<int>(grid_->getSizeY());
+  min_x_ = grid_->getXMin();
+  min_y_ = grid_->getYMin();
+  resolution_ = grid_->getResolution();
+  const size_t cells = static_cast<size_t>(size_x_) * size_y_;
+  obstacle_.assign(cells, 0);
+  for (int cy = 0; cy < size_y_; ++cy)
+  {
+    for (int cx = 0; cx < size_x_; ++cx)
+    {
+      obstacle_[static_cast<size_t>(cy) * size_x_ + cx] = grid_->getCell(cx, cy) < free_below ? 1 : 0;
+    }
+  }
+  // Exact Euclidean distance transform (squared, in cells): columns, then rows. "far" must stay finite so that the
+  // parabola intersections do not produce inf - inf.
+  const double far = 1e12;
+  std::vector<double> squared(cells);
+  for (size_t i = 0; i < cells; ++i)
+  {
+    squared[i] = obstacle_[i] ? 0.0 : far;
+  }
+  const int longest = std::max(size_x_, size_y_);
+  std::vector<double> f, d, z(longest + 1);
+  std::vector<int> v(longest);
+  f.resize(size_y_);
+  d.resize(size_y_);
+  for (int cx = 0; cx < size_x_; ++cx)
+  {
+    for (int cy = 0; cy < size_y_; ++cy)
+    {
+      f[cy] = squared[static_cast<size_t>(cy) * size_x_ + cx];
+    }
+    distanceTransform1d(f, d, v, z);
+    for (int cy = 0; cy < size_y_; ++cy)
+    {
+      squared[static_cast<size_t>(cy) * size_x_ + cx] = d[cy];
+    }
+  }
+  f.resize(size_x_);
+  d.resize(size_x_);
+  for (int cy = 0; cy < size_y_; ++cy)
+  {
+    std::copy_n(squared.begin() + static_cast<long>(cy) * size_x_, size_x_, f.begin());
+    distanceTransform1d(f, d, v, z);
+    std::copy_n(d.begin(), size_x_, squared.begin() + static_cast<long>(cy) * size_x_);
+  }
+  edt_.resize(cells);
+  for (size_t i = 0; i < cells; ++i)
+  {
+    edt_[i] = squared[i] >= 0.5 * far ? std::numeric_limits<float>::infinity() :
+                                        static_cast<float>(std::sqrt(squared[i]) * resolution_);
+  }
+}
+
+size_t World::obstacleCellCount() const
+{
+  return static_cast<size_t>(std::count(obstacle_.begin(), obstacle_.end(), 1));
+}
+
+World World::fromShapes(const std::vector<Wall>& walls, const std::vector<Box>& boxes, double resolution, double margin)
+{
+  if (walls.empty() && boxes.empty())
+  {
+    return World();
+  }
+  if (!(resolution > 0.0) || !(margin >= 0.0))
+  {
+    throw std::runtime_error("world: resolution must be > 0 and margin >= 0");
+  }
+  // Each shape as a rectangle: centre, half sizes, yaw.
+  struct Rect
+  {
+    double cx, cy, hx, hy, yaw;
+  };
+  std::vector<Rect> rects;
+  for (const auto& w : walls)
+  {
+    const double length = std::hypot(w.x1 - w.x0, w.y1 - w.y0);
+    rects.push_back({0.5 * (w.x0 + w.x1), 0.5 * (w.y0 + w.y1), 0.5 * length, 0.5 * w.thickness,
+                     std::atan2(w.y1 - w.y0, w.x1 - w.x0)});
+  }
+  for (const auto& b : boxes)
+  {
+    rects.push_back({b.x, b.y, 0.5 * b.size_x, 0.5 * b.size_y, b.yaw});
+  }
+  double lo_x = INF, lo_y = INF, hi_x = -INF, hi_y = -INF;
+  for (const auto& r : rects)
+  {
+    const double ex = std::abs(r.hx * std::cos(r.yaw)) + std::abs(r.hy * std::sin(r.yaw));
+    const double ey = std::abs(r.hx * std::sin(r.yaw)) + std::abs(r.hy * std::cos(r.yaw));
+    lo_x = std::min(lo_x, r.cx - ex);
+    hi_x = std::max(hi_x, r.cx + ex);
+    lo_y = std::min(lo_y, r.cy - ey);
+    hi_y = std::max(hi_y, r.cy + ey);
+  }
+  // Grid bounds on multiples of the resolution, so that axis-aligned walls on round coordinates have their faces
+  // exactly on cell boundaries.
+  lo_x = std::floor((lo_x - margin) / resolution) * resolution;
+  lo_y = std::floor((lo_y - margin) / resolution) * resolution;
+  hi_x = std::ceil((hi_x + margin) / resolution) * resolution;
+  hi_y = std::ceil((hi_y + margin) / resolution) * resolution;
+  auto grid = std::make_unique<mrpt::maps::COccupancyGridMap2D>(static_cast<float>(lo_x), static_cast<float>(hi_x),
+                                                                static_cast<float>(lo_y), static_cast<float>(hi_y),
+                                                                static_cast<float>(resolution));
+  grid->fill(1.0f);
+  const double gx0 = grid->getXMin();
+  const double gy0 = grid->getYMin();
+  const double res = grid->getResolution();
+  const int nx = static_cast<int>(grid->getSizeX());
+  const int ny = static_cast<int>(grid->getSizeY());
+  for (const auto& r : rects)
+  {
+    const double c = std::cos(r.yaw);
+    const double s = std::sin(r.yaw);
+    const double ex = std::abs(r.hx * c) + std::abs(r.hy * s);
+    const double ey = std::abs(r.hx * s) + std::abs(r.hy * c);
+    const int x_begin = std::max(0, static_cast<int>(std::floor((r.cx - ex - gx0) / res)));
+    const int x_end = std::min(nx - 1, static_cast<int>(std::ceil((r.cx + ex - gx0) / res)));
+    const int y_begin = std::max(0, static_cast<int>(std::floor((r.cy - ey - gy0) / res)));
+    const int y_end = std::min(ny - 1, static_cast<int>(std::ceil((r.cy + ey - gy0) / res)));
+    const double tolerance = 1e-9;  // centres exactly on a face count as inside
+    for (int iy = y_begin; iy <= y_end; ++iy)
+    {
+      for (int ix = x_begin; ix <= x_end; ++ix)
+      {
+        const double px = gx0 + (ix + 0.5) * res - r.cx;
+        const double py = gy0 + (iy + 0.5) * res - r.cy;
+        const double u = c * px + s * py;
+        const double v = -s * px + c * py;
+        if (std::abs(u) <= r.hx + tolerance && std::abs(v) <= r.hy + tolerance)
+        {
+          grid->setCell(ix, iy, 0.0f);
+        }
+      }
+    }
+  }
+  return World(std::move(grid));
+}
+
+double World::castRay(double x, double y, double angle, double max_range) const
+{
+  if (!grid_ || !(max_range > 0.0))
+  {
+    return INF;
+  }
+  const double dx = std::cos(angle);
+  const double dy = std::sin(angle);
+  const double max_x = min_x_ + size_x_ * resolution_;
+  const double max_y = min_y_ + size_y_ * resolution_;
+  // Clip the ray to the grid rectangle (slab method); outside the grid is free space.
+  double t0 = 0.0;
+  double t1 = max_range;
+  auto clip = [&t0, &t1](double origin, double direction, double lo, double hi) {
+    if (std::abs(direction) < 1e-15)
+    {
+      return origin >= lo && origin <= hi;
+    }
+    double ta = (lo - origin) / direction;
+    double tb = (hi - origin) / direction;
+    if (ta > tb)
+    {
+      std::swap(ta, tb);
+    }
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    return t0 <= t1;
+  };
+  if (!clip(x, dx, min_x_, max_x) || !clip(y, dy, min_y_, max_y))
+  {
+    return INF;
+  }
+  const double leap_margin = std::sqrt(2.0) * resolution_;
+  const int step_x = dx > 0 ? 1 : -1;
+  const int step_y = dy > 0 ? 1 : -1;
+  const double delta_x = std::abs(dx) < 1e-15 ? INF : resolution_ / std::abs(dx);
+  const double delta_y = std::abs(dy) < 1e-15 ? INF : resolution_ / std::abs(dy);
+  double t = t0;
+  while (t <= t1)
+  {
+    const double px = x + t * dx;
+    const double py = y + t * dy;
+    int cx = std::clamp(static_cast<int>(std::floor((px - min_x_) / resolution_)), 0, size_x_ - 1);
+    int cy = std::clamp(static_cast<int>(std::floor((py - min_y_) / resolution_)), 0, size_y_ - 1);
+    const double clearance = edtAt(cx, cy);
+    if (clearance == 0.0)
+    {
+      return t;
+    }
+    const double leap = clearance - leap_margin;
+    if (leap > 2.0 * resolution_)
+    {
+      t += leap;  // no obstacle cell can be closer than this to any point of the current cell
+      continue;
+    }
+    // Exact cell walk (Amanatides-Woo) over a few cells, then try leaping again.
+    double t_max_x = delta_x == INF ? INF : (min_x_ + (cx + (step_x > 0 ? 1 : 0)) * resolution_ - x) / dx;
+    double t_max_y = delta_y == INF ? INF : (min_y_ + (cy + (step_y > 0 ? 1 : 0)) * resolution_ - y) / dy;
+    double t_enter = t;
+    for (int walked = 0; walked < 8; ++walked)
+    {
+      if (t_max_x < t_max_y)
+      {
+        t_enter = t_max_x;
+        cx += step_x;
+        t_max_x += delta_x;
+      }
+      else
+      {
+        t_enter = t_max_y;
+        cy += step_y;
+        t_max_y += delta_y;
+      }
+      if (t_enter > t1 || cx < 0 || cy < 0 || cx >= size_x_ || cy >= size_y_)
+      {
+        return INF;
+      }
+      if (isObstacleCell(cx, cy))
+      {
+        return std::max(t_enter, t0);
+      }
+    }
+    t = std::max(t_enter, t + 1e-12);
+  }
+  return INF;
+}
+
+double World::nearestObstacle(double x, double y, double reach) const
+{
+  if (!grid_)
+  {
+    return reach;
+  }
+  const int cx = static_cast<int>(std::floor((x - min_x_) / resolution_));
+  const int cy = static_cast<int>(std::floor((y - min_y_) / resolution_));
+  if (cx >= 0 && cy >= 0 && cx < size_x_ && cy < size_y_)
+  {
+    // Quick reject: no obstacle cell is nearer than this to any point of the current cell.
+    if (edtAt(cx, cy) - std::sqrt(2.0) * resolution_ >= reach)
+    {
+      return reach;
+    }
+  }
+  const int x_begin = std::max(0, static_cast<int>(std::floor((x - reach - min_x_) / resolution_)));
+  const int x_end = std::min(size_x_ - 1, static_cast<int>(std::floor((x + reach - min_x_) / resolution_)));
+  const int y_begin = std::max(0, static_cast<int>(std::floor((y - reach - min_y_) / resolution_)));
+  const int y_end = std::min(size_y_ - 1, static_cast<int>(std::floor((y + reach - min_y_) / resolution_)));
+  double nearest = reach;
+  for (int iy = y_begin; iy <= y_end; ++iy)
+  {
+    for (int ix = x_begin; ix <= x_end; ++ix)
+    {
+      if (isObstacleCell(ix, iy))
+      {
+        nearest =
+            std::min(nearest, pointToSquare(x, y, min_x_ + ix * resolution_, min_y_ + iy * resolution_, resolution_));
+      }
+    }
+  }
+  return nearest;
+}
+
+World loadWorldFile(const std::string& path)
+{
+  YAML::Node root;
+  try
+  {
+    root = YAML::LoadFile(path);
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw std::runtime_error("cannot read world file '" + path + "': " + e.what());
+  }
+  try
+  {
+    if (!root || root.IsNull())
+    {
+      return World();  // an empty file is an empty world
+    }
+    if (!root.IsMap())
+    {
+      throw std::runtime_error("world file '" + path + "' must be a YAML map");
+    }
+    if (root["image"])
+    {
+      return loadMapServerYaml(root, path);
+    }
+    double resolution = 0.01;
+    double margin = 1.0;
+    std::vector<Wall> walls;
+    std::vector<Box> boxes;
+    for (const auto& entry : root)
+    {
+      const std::string key = entry.first.as<std::string>();
+      if (key == "resolution")
+      {
+        resolution = entry.second.as<double>();
+      }
+      else if (key == "margin")
+      {
+        margin = entry.second.as<double>();
+      }
+      else if (key == "walls")
+      {
+        for (size_t i = 0; i < entry.second.size(); ++i)
+        {
+          const auto v =
+              numberList(entry.second[i], 5, "walls[" + std::to_string(i) + "] ([x0, y0, x1, y1, thickness])");
+          if (!(v[4] > 0.0))
+          {
+            throw std::runtime_error("walls[" + std::to_string(i) + "]: thickness must be > 0");
+          }
+          walls.push_back({v[0], v[1], v[2], v[3], v[4]});
+        }
+      }
+      else if (key == "boxes")
+      {
+        for (size_t i = 0; i < entry.second.size(); ++i)
+        {
+          const auto v =
+              numberList(entry.second[i], 5, "boxes[" + std::to_string(i) + "] ([x, y, size_x, size_y, yaw])");
+          if (!(v[2] > 0.0) || !(v[3] > 0.0))
+          {
+            throw std::runtime_error("boxes[" + std::to_string(i) + "]: sizes must be > 0");
+          }
+          boxes.push_back({v[0], v[1], v[2], v[3], v[4]});
+        }
+      }
+      else
+      {
+        throw std::runtime_error("unknown key '" + key +
+                                 "' (expected image (map_server YAML) or resolution, margin, walls, boxes)");
+      }
+    }
+    if (!(resolution > 0.0) || !std::isfinite(resolution) || !(margin >= 0.0))
+    {
+      throw std::runtime_error("'resolution' must be > 0 and 'margin' >= 0 (metres)");
+    }
+    return World::fromShapes(walls, boxes, resolution, margin);
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw std::runtime_error("world file '" + path + "': " + e.what());
+  }
+  catch (const std::runtime_error& e)
+  {
+    const std::string what = e.what();
+    if (what.find(path) != std::string::npos)
+    {
+      throw;
+    }
+    throw std::runtime_error("world file '" + path + "': " + what);
+  }
+}
+
+}  // namespace amigobot_sim
