@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_ros)
+  diagnostic_msgs geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs tf2_ros)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
@@ -15,8 +15,9 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_core
-  CATKIN_DEPENDS diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_ros
+  LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
+  CATKIN_DEPENDS diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs
+    tf2_ros
   DEPENDS EIGEN3 YAML_CPP
 )
 
@@ -35,7 +36,30 @@ add_library(${PROJECT_NAME}_core
 target_link_libraries(${PROJECT_NAME}_core yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
 
-install(TARGETS ${PROJECT_NAME}_core
+# Thin ROS shell: the four components, as nodelets (one library) and as nodes (one small main each).
+add_library(${PROJECT_NAME}_ros
+  src/ros/centralized_controller_ros.cpp
+  src/ros/common.cpp
+  src/ros/formation_sequencer.cpp
+  src/ros/nodelets.cpp
+  src/ros/observer_controller_ros.cpp
+  src/ros/platoon_broadcaster.cpp
+)
+target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+target_compile_options(${PROJECT_NAME}_ros PRIVATE ${FC_WARNINGS})
+
+set(FC_NODES centralized_controller formation_sequencer observer_controller platoon_broadcaster)
+foreach(node ${FC_NODES})
+  add_executable(${node} src/nodes/${node}_node.cpp)
+  target_link_libraries(${node} ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+  add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+  target_compile_options(${node} PRIVATE ${FC_WARNINGS})
+endforeach()
+
+install(TARGETS centralized_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_ros formation_sequencer
+  observer_controller platoon_broadcaster
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
 )
@@ -48,4 +72,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_${PROJECT_NAME}_core ${PROJECT_NAME}_core)
   target_compile_definitions(test_${PROJECT_NAME}_core PRIVATE FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures")
   target_compile_options(test_${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
+
+  # Interface rostest of one controller (no simulator).
+  add_rostest_gtest(test_controller_io test/rostest/controller_io.test test/rostest/test_controller_io.cpp)
+  target_link_libraries(test_controller_io ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+  add_dependencies(test_controller_io ${${PROJECT_NAME}_EXPORTED_TARGETS} observer_controller)
+  target_compile_options(test_controller_io PRIVATE ${FC_WARNINGS})
 endif()

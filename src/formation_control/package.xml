@@ -25,6 +25,7 @@
   <depend>nav_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>tf2</depend>
+  <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>
 
   <exec_depend>rosbag</exec_depend>

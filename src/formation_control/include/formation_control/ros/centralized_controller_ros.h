@@ -1,0 +1,44 @@
+// ROS shell of the centralised baseline: /platoon/state in, u = F S out on every robot's cmd_vel
+// (and a per-robot observer_state with an empty z, so monitoring is the same as for the observers).
+#ifndef FORMATION_CONTROL_ROS_CENTRALIZED_CONTROLLER_ROS_H
+#define FORMATION_CONTROL_ROS_CENTRALIZED_CONTROLLER_ROS_H
+
+#include "formation_control/PlatoonState.h"
+#include "formation_control/observer_controller.h"
+
+#include <ros/ros.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace formation_control
+{
+class CentralizedControllerRos
+{
+public:
+  /// Private parameters: rate [Hz] (20), timeout [s] (0.3), platoon_topic. Throws ConfigurationError.
+  CentralizedControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+private:
+  void onPlatoon(const PlatoonState::ConstPtr& msg);
+  void onWatchdog(const ros::TimerEvent& event);
+  void stop(const std::string& why);
+  void publish(const ros::Time& stamp, const std::vector<ControllerStep>& steps, const Vector& s);
+
+  Design design_;
+  double period_ = 0.05, timeout_ = 0.3;
+  std::unique_ptr<CentralizedController> controller_;
+  std::vector<ros::Publisher> cmd_pubs_, state_pubs_;
+  ros::Publisher diagnostics_pub_;
+  ros::Subscriber platoon_sub_;
+  ros::Timer watchdog_;
+  ros::Time last_stamp_, last_report_;
+  bool running_ = false;
+  std::string status_ = "waiting for the first broadcast", reported_;
+  uint32_t event_id_ = 0;
+};
+
+}  // namespace formation_control
+
+#endif  // FORMATION_CONTROL_ROS_CENTRALIZED_CONTROLLER_ROS_H

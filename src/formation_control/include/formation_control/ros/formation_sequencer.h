@@ -1,0 +1,39 @@
+// Runs the scenario's schedule (times on the ROS clock, from 0 in simulation) and offers a service to
+// switch shape and/or heading by hand; both send FormationCommand on /platoon/command.
+#ifndef FORMATION_CONTROL_ROS_FORMATION_SEQUENCER_H
+#define FORMATION_CONTROL_ROS_FORMATION_SEQUENCER_H
+
+#include "formation_control/SwitchFormation.h"
+#include "formation_control/platoon_functions.h"
+
+#include <ros/ros.h>
+
+#include <memory>
+
+namespace formation_control
+{
+class FormationSequencer
+{
+public:
+  /// Private parameters: run_schedule (true), time_origin (zero | start; default zero on sim time).
+  FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+private:
+  void onTimer(const ros::TimerEvent& event);
+  bool onSwitch(SwitchFormation::Request& request, SwitchFormation::Response& response);
+  void send(const FormationEvent& event, const std::string& origin);
+
+  Design design_;
+  std::unique_ptr<ScheduleCursor> cursor_;
+  double time_origin_ = 0.0;  ///< [s] on the ROS clock
+  bool origin_set_ = false;
+  bool origin_at_start_ = false;
+  uint32_t next_id_ = 1;
+  ros::Publisher command_pub_;
+  ros::ServiceServer switch_srv_;
+  ros::Timer timer_;
+};
+
+}  // namespace formation_control
+
+#endif  // FORMATION_CONTROL_ROS_FORMATION_SEQUENCER_H

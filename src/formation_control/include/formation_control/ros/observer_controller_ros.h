@@ -1,0 +1,63 @@
+// ROS shell of one robot's observer controller: own `odom` and `/platoon/state` in, `cmd_vel` and
+// `observer_state` out. Steps once per broadcast; a watchdog stops the robot when inputs go bad.
+#ifndef FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H
+#define FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H
+
+#include "formation_control/PlatoonState.h"
+#include "formation_control/observer_controller.h"
+
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <tf2_msgs/TFMessage.h>
+#include <tf2_ros/buffer.h>
+
+#include <memory>
+#include <string>
+
+namespace formation_control
+{
+class ObserverControllerRos
+{
+public:
+  /// nh: the robot's namespace (topics odom, cmd_vel, observer_state); pnh: private parameters
+  /// (robot, rate [Hz], timeout [s], map_frame, odom_frame, platoon_topic). Throws ConfigurationError.
+  ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+private:
+  void onPlatoon(const PlatoonState::ConstPtr& msg);
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
+  void onStaticTf(const tf2_msgs::TFMessage::ConstPtr& msg);
+  void onWatchdog(const ros::TimerEvent& event);
+  /// Zero command, observer forgotten (re-initialised on resume), status and diagnostics say why.
+  void stop(const std::string& why);
+  bool mapHeading(double* theta);
+  void publishState(const ros::Time& stamp, const Vector& y, const ControllerStep& step);
+  void reportStatus(bool force);
+
+  ros::NodeHandle nh_;
+  std::string robot_;
+  int robot_index_ = -1;
+  int function_count_ = 0;
+  double period_ = 0.05;  ///< nominal control period [s]
+  double timeout_ = 0.3;  ///< input age at which the robot stops [s]
+  std::string map_frame_, odom_frame_;
+  std::unique_ptr<ObserverController> controller_;
+
+  ros::Subscriber platoon_sub_, odom_sub_, tf_static_sub_;
+  ros::Publisher cmd_pub_, state_pub_, diagnostics_pub_;
+  ros::Timer watchdog_;
+  tf2_ros::Buffer static_tf_;
+
+  nav_msgs::Odometry::ConstPtr odom_;
+  ros::Time last_odom_receipt_, last_broadcast_stamp_, last_status_report_;
+  uint32_t last_event_id_ = 0;
+  bool running_ = false;
+  bool have_map_offset_ = false;
+  double map_offset_yaw_ = 0.0;  ///< yaw of map -> odom [rad]
+  std::string status_ = "waiting for the first broadcast";
+  std::string reported_status_;
+};
+
+}  // namespace formation_control
+
+#endif  // FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H

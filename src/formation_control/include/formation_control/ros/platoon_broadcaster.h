@@ -1,0 +1,65 @@
+// ROS shell of the exogenous unit: robot poses (ground truth or tf) to /platoon/state at a fixed rate,
+// with each formation command's jump applied in the broadcast in which it takes effect.
+#ifndef FORMATION_CONTROL_ROS_PLATOON_BROADCASTER_H
+#define FORMATION_CONTROL_ROS_PLATOON_BROADCASTER_H
+
+#include "formation_control/FormationCommand.h"
+#include "formation_control/ObserverState.h"
+#include "formation_control/PlatoonState.h"
+#include "formation_control/platoon_functions.h"
+
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace formation_control
+{
+class PlatoonBroadcaster
+{
+public:
+  /// Parameters (private): rate [Hz] (20), pose_source (ground_truth | tf), timeout [s] (0.3, pose age),
+  /// map_frame (map), base_frame_suffix (/base_link), monitor_controllers (true), controller_timeout [s] (1.0),
+  /// initial_shape, path_point [x, y] (m). Throws ConfigurationError.
+  PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+private:
+  void onTimer(const ros::TimerEvent& event);
+  void onCommand(const FormationCommand::ConstPtr& msg);
+  void onGroundTruth(int robot, const nav_msgs::Odometry::ConstPtr& msg);
+  void onControllerState(int robot, const ObserverState::ConstPtr& msg);
+  /// Fills poses; returns false with the offending robots in `why`.
+  bool gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why);
+  void report(unsigned char level, const std::string& message);
+
+  Design design_;
+  std::string pose_source_, map_frame_, base_frame_suffix_;
+  double timeout_ = 0.3, controller_timeout_ = 1.0;
+  bool monitor_controllers_ = true;
+  FormationState state_;
+  PlatoonState::Ptr last_;  ///< event fields carried from broadcast to broadcast
+  std::deque<FormationCommand> pending_;
+  uint32_t last_command_id_ = 0;
+  bool any_command_ = false;
+
+  std::vector<nav_msgs::Odometry::ConstPtr> ground_truth_;
+  std::vector<ros::Time> ground_truth_receipt_;
+  std::vector<ros::Time> controller_heard_;
+  std::vector<ros::Subscriber> subscribers_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Subscriber command_sub_;
+  ros::Publisher state_pub_, diagnostics_pub_;
+  ros::Timer timer_;
+  std::string reported_;
+  ros::Time last_report_;
+};
+
+}  // namespace formation_control
+
+#endif  // FORMATION_CONTROL_ROS_PLATOON_BROADCASTER_H

@@ -1,0 +1,88 @@
+#include "formation_control/ros/formation_sequencer.h"
+
+#include "formation_control/FormationCommand.h"
+#include "formation_control/ros/common.h"
+
+#include <cmath>
+
+namespace formation_control
+{
+FormationSequencer::FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh) : design_(loadDesignParameter(pnh))
+{
+  bool run_schedule = true;
+  pnh.param("run_schedule", run_schedule, true);
+  std::string origin;
+  pnh.param<std::string>("time_origin", origin, ros::Time::isSimTime() ? "zero" : "start");
+  if (origin != "zero" && origin != "start")
+  {
+    throw ConfigurationError("parameter ~time_origin must be 'zero' or 'start', got '" + origin + "'");
+  }
+  origin_at_start_ = origin == "start";
+  cursor_ = std::make_unique<ScheduleCursor>(run_schedule ? design_.scenario.schedule : std::vector<ScheduleEntry>());
+  command_pub_ = nh.advertise<FormationCommand>("/platoon/command", 10, true);
+  switch_srv_ = pnh.advertiseService("switch_formation", &FormationSequencer::onSwitch, this);
+  timer_ = nh.createTimer(ros::Duration(0.02), &FormationSequencer::onTimer, this);
+  ROS_INFO_STREAM("formation_sequencer: " << design_.scenario.schedule.size() << " schedule entries"
+                                          << (run_schedule ? "" : " (not run)") << ", time origin " << origin);
+}
+
+void FormationSequencer::onTimer(const ros::TimerEvent&)
+{
+  const double now = ros::Time::now().toSec();
+  if (!origin_set_)
+  {
+    time_origin_ = origin_at_start_ ? now : 0.0;
+    origin_set_ = true;
+  }
+  FormationEvent event;
+  if (cursor_->takeDue(now - time_origin_, &event))
+  {
+    send(event, "schedule");
+  }
+}
+
+bool FormationSequencer::onSwitch(SwitchFormation::Request& request, SwitchFormation::Response& response)
+{
+  if (!request.shape.empty() && !design_.shapes.count(request.shape))
+  {
+    response.success = false;
+    response.message = "unknown shape '" + request.shape + "'";
+    return true;
+  }
+  if (request.set_heading && !std::isfinite(request.heading))
+  {
+    response.success = false;
+    response.message = "heading is not finite";
+    return true;
+  }
+  if (request.shape.empty() && !request.set_heading)
+  {
+    response.success = false;
+    response.message = "nothing to switch: give a shape, a heading or both";
+    return true;
+  }
+  FormationEvent event;
+  event.shape = request.shape;
+  event.has_heading = request.set_heading;
+  event.heading = request.heading;
+  send(event, "service");
+  response.success = true;
+  response.message = "sent";
+  return true;
+}
+
+void FormationSequencer::send(const FormationEvent& event, const std::string& origin)
+{
+  FormationCommand command;
+  command.header.stamp = ros::Time::now();
+  command.command_id = next_id_++;
+  command.shape = event.shape;
+  command.set_heading = event.has_heading;
+  command.heading = event.heading;
+  command_pub_.publish(command);
+  ROS_INFO_STREAM("formation_sequencer: " << origin << " command " << command.command_id << " at t = "
+                                          << command.header.stamp.toSec() << " s: shape '" << event.shape << "'"
+                                          << (event.has_heading ? ", heading " + std::to_string(event.heading) : ""));
+}
+
+}  // namespace formation_control

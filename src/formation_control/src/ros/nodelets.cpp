@@ -1,0 +1,25 @@
+// The four nodelet classes (nodelet_plugins.xml); each wraps the same class as its node.
+#include "formation_control/ros/centralized_controller_ros.h"
+#include "formation_control/ros/component.h"
+#include "formation_control/ros/formation_sequencer.h"
+#include "formation_control/ros/observer_controller_ros.h"
+#include "formation_control/ros/platoon_broadcaster.h"
+
+#include <pluginlib/class_list_macros.hpp>
+
+namespace formation_control
+{
+class PlatoonBroadcasterNodelet : public ComponentNodelet<PlatoonBroadcaster>
+{};
+class ObserverControllerNodelet : public ComponentNodelet<ObserverControllerRos>
+{};
+class CentralizedControllerNodelet : public ComponentNodelet<CentralizedControllerRos>
+{};
+class FormationSequencerNodelet : public ComponentNodelet<FormationSequencer>
+{};
+}  // namespace formation_control
+
+PLUGINLIB_EXPORT_CLASS(formation_control::PlatoonBroadcasterNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(formation_control::ObserverControllerNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(formation_control::CentralizedControllerNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(formation_control::FormationSequencerNodelet, nodelet::Nodelet)

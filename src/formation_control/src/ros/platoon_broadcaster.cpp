@@ -1,0 +1,261 @@
+#include "formation_control/ros/platoon_broadcaster.h"
+
+#include "formation_control/ros/common.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace formation_control
+{
+PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) : design_(loadDesignParameter(pnh))
+{
+  const double rate = positiveParam(pnh, "rate", 20.0);
+  timeout_ = positiveParam(pnh, "timeout", 0.3);
+  controller_timeout_ = positiveParam(pnh, "controller_timeout", 1.0);
+  pnh.param("monitor_controllers", monitor_controllers_, true);
+  pnh.param<std::string>("pose_source", pose_source_, "ground_truth");
+  pnh.param<std::string>("map_frame", map_frame_, "map");
+  pnh.param<std::string>("base_frame_suffix", base_frame_suffix_, "/base_link");
+  if (pose_source_ != "ground_truth" && pose_source_ != "tf")
+  {
+    throw ConfigurationError("parameter ~pose_source must be 'ground_truth' or 'tf', got '" + pose_source_ + "'");
+  }
+  std::string initial_shape = design_.shape_names.front();
+  if (!design_.scenario.schedule.empty() && design_.scenario.schedule.front().shape)
+  {
+    initial_shape = *design_.scenario.schedule.front().shape;
+  }
+  pnh.param<std::string>("initial_shape", initial_shape, initial_shape);
+  if (!design_.shapes.count(initial_shape))
+  {
+    throw ConfigurationError("parameter ~initial_shape: unknown shape '" + initial_shape + "'");
+  }
+  std::vector<double> point{0.0, 0.0};
+  pnh.param("path_point", point, point);
+  if (point.size() != 2 || !std::isfinite(point[0]) || !std::isfinite(point[1]))
+  {
+    throw ConfigurationError("parameter ~path_point must be [x, y] in metres");
+  }
+  state_.shape = initial_shape;
+  state_.segment = PathSegment{design_.path_heading, point[0], point[1]};
+
+  const int robot_count = design_.robotCount();
+  ground_truth_.resize(robot_count);
+  ground_truth_receipt_.resize(robot_count);
+  controller_heard_.resize(robot_count);
+  for (int i = 0; i < robot_count; ++i)
+  {
+    const std::string& robot = design_.robots[i];
+    if (pose_source_ == "ground_truth")
+    {
+      subscribers_.push_back(nh.subscribe<nav_msgs::Odometry>(
+          robot + "/ground_truth", 2, [this, i](const nav_msgs::Odometry::ConstPtr& msg) { onGroundTruth(i, msg); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+    }
+    if (monitor_controllers_)
+    {
+      subscribers_.push_back(nh.subscribe<ObserverState>(
+          robot + "/observer_state", 10, [this, i](const ObserverState::ConstPtr& msg) { onControllerState(i, msg); }));
+    }
+  }
+  if (pose_source_ == "tf")
+  {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(10.0));
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+  }
+  last_.reset(new PlatoonState);
+  last_->event_jump_h.assign(design_.functionCount(), 0.0);
+  command_sub_ = nh.subscribe("/platoon/command", 10, &PlatoonBroadcaster::onCommand, this);
+  state_pub_ = nh.advertise<PlatoonState>("/platoon/state", 5);
+  diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  timer_ = nh.createTimer(ros::Duration(1.0 / rate), &PlatoonBroadcaster::onTimer, this);
+  ROS_INFO_STREAM("platoon_broadcaster: design '" << design_.name << "', " << robot_count << " robots, "
+                                                  << design_.functionCount() << " functions, poses from "
+                                                  << pose_source_ << ", " << rate << " Hz, shape '" << state_.shape
+                                                  << "'");
+}
+
+void PlatoonBroadcaster::onGroundTruth(int robot, const nav_msgs::Odometry::ConstPtr& msg)
+{
+  ground_truth_[robot] = msg;
+  ground_truth_receipt_[robot] = ros::Time::now();
+}
+
+void PlatoonBroadcaster::onControllerState(int robot, const ObserverState::ConstPtr&)
+{
+  controller_heard_[robot] = ros::Time::now();
+}
+
+void PlatoonBroadcaster::onCommand(const FormationCommand::ConstPtr& msg)
+{
+  if (any_command_ && msg->command_id <= last_command_id_)
+  {
+    return;  // already applied (latched re-delivery)
+  }
+  pending_.push_back(*msg);
+  last_command_id_ = msg->command_id;
+  any_command_ = true;
+}
+
+bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why)
+{
+  std::ostringstream problems;
+  poses->resize(design_.robotCount());
+  for (int i = 0; i < design_.robotCount(); ++i)
+  {
+    const std::string& robot = design_.robots[i];
+    Pose2D& pose = (*poses)[i];
+    if (pose_source_ == "ground_truth")
+    {
+      const auto& msg = ground_truth_[i];
+      if (!msg)
+      {
+        problems << robot << ": no ground truth yet; ";
+        continue;
+      }
+      const double age = (now - ground_truth_receipt_[i]).toSec();
+      if (age > timeout_)
+      {
+        problems << robot << ": ground truth " << age << " s old; ";
+        continue;
+      }
+      const auto& q = msg->pose.pose.orientation;
+      pose = Pose2D{msg->pose.pose.position.x, msg->pose.pose.position.y, yawOf(q.x, q.y, q.z, q.w)};
+    }
+    else
+    {
+      const std::string frame = robot + base_frame_suffix_;
+      geometry_msgs::TransformStamped t;
+      try
+      {
+        t = tf_buffer_->lookupTransform(map_frame_, frame, ros::Time(0));
+      }
+      catch (const tf2::TransformException& e)
+      {
+        problems << robot << ": tf " << map_frame_ << " -> " << frame << ": " << e.what() << "; ";
+        continue;
+      }
+      const double age = (now - t.header.stamp).toSec();
+      if (age > timeout_)
+      {
+        problems << robot << ": tf " << map_frame_ << " -> " << frame << " " << age << " s old; ";
+        continue;
+      }
+      const auto& q = t.transform.rotation;
+      pose = Pose2D{t.transform.translation.x, t.transform.translation.y, yawOf(q.x, q.y, q.z, q.w)};
+    }
+    if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta))
+    {
+      problems << robot << ": pose is not finite; ";
+    }
+  }
+  *why = problems.str();
+  return why->empty();
+}
+
+void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
+{
+  const ros::Time now = ros::Time::now();
+  std::vector<Pose2D> poses;
+  std::string why;
+  if (!gatherPoses(now, &poses, &why))
+  {
+    // Publish nothing: every controller's watchdog stops its robot; say why here.
+    report(diagnostic_msgs::DiagnosticStatus::ERROR, "not broadcasting: " + why);
+    return;
+  }
+  PlatoonState::Ptr msg(new PlatoonState(*last_));
+  msg->event = false;
+  while (!pending_.empty())
+  {
+    const FormationCommand command = pending_.front();
+    pending_.pop_front();
+    FormationEvent event;
+    event.shape = command.shape;
+    event.has_heading = command.set_heading;
+    event.heading = command.heading;
+    EventJump jump;
+    std::string error;
+    const std::vector<double> previous_jump = msg->event ? msg->event_jump_h : std::vector<double>();
+    const double previous_heading_change = msg->event ? msg->event_heading_change : 0.0;
+    if (!applyFormationEvent(design_, event, poses, &state_, &jump, &error))
+    {
+      ROS_ERROR_STREAM("platoon_broadcaster: formation command " << command.command_id << " rejected: " << error);
+      continue;
+    }
+    // Several commands in one period become one event whose jump is the sum.
+    msg->event_jump_h.assign(jump.h.data(), jump.h.data() + jump.h.size());
+    msg->event_heading_change = wrapAngle(jump.heading_change + previous_heading_change);
+    for (std::size_t j = 0; j < previous_jump.size(); ++j)
+    {
+      msg->event_jump_h[j] += previous_jump[j];
+    }
+    if (msg->event)
+    {
+      state_.event_id -= 1;  // merged into the event already counted in this broadcast
+    }
+    msg->event = true;
+    ROS_INFO_STREAM("platoon_broadcaster: event " << state_.event_id << " at t = " << now.toSec() << " s: shape '"
+                                                  << state_.shape << "', heading " << state_.segment.heading
+                                                  << " rad through (" << state_.segment.point_x << ", "
+                                                  << state_.segment.point_y << ")");
+  }
+  const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(state_.shape), state_.segment, poses);
+  msg->header.stamp = now;
+  msg->header.frame_id = map_frame_;
+  msg->shape = state_.shape;
+  msg->path_heading = state_.segment.heading;
+  msg->path_point.x = state_.segment.point_x;
+  msg->path_point.y = state_.segment.point_y;
+  msg->robots = design_.robots;
+  msg->theta_bar.assign(eval.theta_bar.data(), eval.theta_bar.data() + eval.theta_bar.size());
+  msg->h.assign(eval.h.data(), eval.h.data() + eval.h.size());
+  msg->event_id = state_.event_id;
+  msg->halt = false;
+  msg->halt_reason.clear();
+  if (monitor_controllers_)
+  {
+    std::ostringstream silent;
+    for (int i = 0; i < design_.robotCount(); ++i)
+    {
+      if (!controller_heard_[i].isZero() && (now - controller_heard_[i]).toSec() > controller_timeout_)
+      {
+        silent << design_.robots[i] << " controller silent for " << (now - controller_heard_[i]).toSec() << " s; ";
+      }
+    }
+    if (!silent.str().empty())
+    {
+      msg->halt = true;  // a formation with a dead member is not safe to keep driving
+      msg->halt_reason = silent.str();
+    }
+  }
+  state_pub_.publish(msg);
+  last_ = msg;
+  if (msg->halt)
+  {
+    report(diagnostic_msgs::DiagnosticStatus::ERROR, "halting the formation: " + msg->halt_reason);
+  }
+  else
+  {
+    report(diagnostic_msgs::DiagnosticStatus::OK, "broadcasting shape '" + state_.shape + "'");
+  }
+}
+
+void PlatoonBroadcaster::report(unsigned char level, const std::string& message)
+{
+  const ros::Time now = ros::Time::now();
+  if (message == reported_ && (now - last_report_).toSec() < 1.0)
+  {
+    return;
+  }
+  if (message != reported_ && level != diagnostic_msgs::DiagnosticStatus::OK)
+  {
+    ROS_WARN_STREAM_THROTTLE(1.0, "platoon_broadcaster: " << message);
+  }
+  reported_ = message;
+  last_report_ = now;
+  publishDiagnostic(diagnostics_pub_, "formation_control: platoon broadcaster", "platoon", level, message,
+                    {{"shape", state_.shape}, {"event_id", std::to_string(state_.event_id)}});
+}
+
+}  // namespace formation_control
