@@ -30,7 +30,7 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_core
+  LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
   CATKIN_DEPENDS
     diagnostic_msgs
     geometry_msgs
@@ -64,13 +64,33 @@ add_library(${PROJECT_NAME}_core
 target_link_libraries(${PROJECT_NAME}_core PUBLIC mrpt::maps yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${OWN_WARNINGS})
 
-install(TARGETS ${PROJECT_NAME}_core
+# Thin ROS shell: the SimulatorRos class and its nodelet (library), the node, and the benchmark.
+add_library(${PROJECT_NAME}_ros
+  src/ros/simulator_nodelet.cpp
+  src/ros/simulator_ros.cpp
+)
+add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+target_compile_options(${PROJECT_NAME}_ros PRIVATE ${OWN_WARNINGS})
+
+add_executable(${PROJECT_NAME}_node src/ros/simulator_node.cpp)
+target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+target_compile_options(${PROJECT_NAME}_node PRIVATE ${OWN_WARNINGS})
+
+add_executable(${PROJECT_NAME}_bench src/bench/sim_bench.cpp)
+target_link_libraries(${PROJECT_NAME}_bench ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+target_compile_options(${PROJECT_NAME}_bench PRIVATE ${OWN_WARNINGS})
+
+install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
 )
+install(TARGETS ${PROJECT_NAME}_bench ${PROJECT_NAME}_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(PROGRAMS scripts/run_bench.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_sim_core
@@ -84,4 +104,16 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sim_core ${PROJECT_NAME}_core mrpt::kinematics)
   target_compile_options(test_sim_core PRIVATE ${OWN_WARNINGS})
   target_compile_definitions(test_sim_core PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_sim_ros test/sim_ros.test test/test_sim_ros.cpp test/test_main_ros.cpp)
+  target_link_libraries(test_sim_ros ${catkin_LIBRARIES})
+  add_dependencies(test_sim_ros ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  target_compile_options(test_sim_ros PRIVATE ${OWN_WARNINGS})
+
+  add_rostest_gtest(test_sim_lockstep test/sim_lockstep.test test/test_sim_lockstep.cpp test/test_main_ros.cpp)
+  target_link_libraries(test_sim_lockstep ${catkin_LIBRARIES})
+  add_dependencies(test_sim_lockstep ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  target_compile_options(test_sim_lockstep PRIVATE ${OWN_WARNINGS})
+  target_compile_definitions(test_sim_lockstep PRIVATE SIM_NODE_PATH="$<TARGET_FILE:${PROJECT_NAME}_node>")
 endif()

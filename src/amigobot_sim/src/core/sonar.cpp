@@ -76,12 +76,16 @@ double sonarEcho(const World& world, const std::vector<Disc>& discs, size_t own_
   if (!world.empty())
   {
     // Symmetric fan of rays including both edges; the minimum over all valid rays (not "the first ray decides").
+    // Cast from the axis outward: the axis ray is usually the shortest, and each ray only needs to look as far as
+    // the best echo so far.
     const int gaps = std::max(1, static_cast<int>(std::ceil(config.beam_width / config.ray_spacing - 1e-9)));
-    const double limit = std::min(config.max_range, nearest);
-    for (int i = 0; i <= gaps; ++i)
+    const double spacing = config.beam_width / gaps;
+    const int middle = gaps / 2;
+    for (int k = 0; k <= gaps; ++k)
     {
-      const double angle = sensor.theta - half_width + config.beam_width * i / gaps;
-      nearest = std::min(nearest, world.castRay(sensor.x, sensor.y, angle, std::min(limit, nearest)));
+      const int ray = k % 2 == 0 ? middle - k / 2 : middle + 1 + k / 2;  // middle, middle + 1, middle - 1, ...
+      const double angle = sensor.theta - half_width + ray * spacing;
+      nearest = std::min(nearest, world.castRay(sensor.x, sensor.y, angle, std::min(config.max_range, nearest)));
     }
   }
   if (nearest > config.max_range)

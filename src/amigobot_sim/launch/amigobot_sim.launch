@@ -1,0 +1,40 @@
+<!-- N simulated AmigoBots from a formation spec. Owns /clock, so it sets /use_sim_time for everyone.
+     Example: roslaunch amigobot_sim amigobot_sim.launch scenario:=/work/shared/scenarios/wedge3.yaml rate_factor:=10 -->
+<launch>
+  <arg name="scenario" doc="path of a formation spec (robots, limits, scenario.initial_poses)"/>
+  <arg name="rate_factor" default="1.0" doc="1 = real time, 10 = ten times faster, 0 = as fast as possible"/>
+  <arg name="world" default="" doc="world file: map_server YAML or walls/boxes YAML; empty = no obstacles"/>
+  <arg name="lockstep" default="false" doc="advance only through the ~step service"/>
+  <arg name="odometry_noise" default="true"/>
+  <arg name="seed" default="1"/>
+  <arg name="sonar_rate" default="10.0" doc="firings per second of each transducer; 0 disables sonar"/>
+  <arg name="as_nodelet" default="false"/>
+  <arg name="manager" default="amigobot_sim_manager"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <group unless="$(arg as_nodelet)">
+    <node pkg="amigobot_sim" type="amigobot_sim_node" name="amigobot_sim" output="screen" required="true">
+      <param name="scenario" value="$(arg scenario)"/>
+      <param name="rate_factor" value="$(arg rate_factor)"/>
+      <param name="world" value="$(arg world)"/>
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="odometry_noise" value="$(arg odometry_noise)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="sonar_rate" value="$(arg sonar_rate)"/>
+    </node>
+  </group>
+  <group if="$(arg as_nodelet)">
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+    <node pkg="nodelet" type="nodelet" name="amigobot_sim" args="load amigobot_sim/Simulator $(arg manager)"
+          output="screen">
+      <param name="scenario" value="$(arg scenario)"/>
+      <param name="rate_factor" value="$(arg rate_factor)"/>
+      <param name="world" value="$(arg world)"/>
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="odometry_noise" value="$(arg odometry_noise)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="sonar_rate" value="$(arg sonar_rate)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,181 @@
+// Benchmark (prints, never fails on time): real-time factor of the simulator for N robots with all sonars, split
+// into core physics, core sonar and ROS message building/publishing. Needs a ROS master (scripts/run_bench.sh
+// starts one). Usage: amigobot_sim_bench [--world FILE] [--seconds SIM_SECONDS] [--robots 1,10,50]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <ros/ros.h>
+
+#include "amigobot_sim/ros/simulator_ros.h"
+#include "amigobot_sim/simulator.h"
+
+namespace
+{
+using amigobot_sim::Pose2D;
+using amigobot_sim::RobotSpec;
+
+constexpr double STEP = 0.01;        // 100 Hz physics
+constexpr double SONAR_RATE = 10.0;  // Hz per transducer
+constexpr double SPEED = 0.3;        // m/s, on circles of 0.5 m radius: they never meet at 1.5 m spacing
+constexpr double TURN = 0.6;         // rad/s
+constexpr int REPEATS = 3;
+
+std::vector<RobotSpec> layout(int count)
+{
+  std::vector<RobotSpec> robots;
+  const int columns = static_cast<int>(std::ceil(std::sqrt(count)));
+  for (int i = 0; i < count; ++i)
+  {
+    const double x = -5.25 + 1.5 * (i % columns);
+    const double y = -5.25 + 1.5 * (i / columns);
+    robots.push_back({"r" + std::to_string(i), {x, y, 0.0}});  // same circles, 1.5 m apart
+  }
+  return robots;
+}
+
+double seconds(std::chrono::steady_clock::time_point since)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// Core alone: returns the wall time of sim_seconds of simulation.
+double runCore(int count, double sim_seconds, double sonar_rate,
+               const std::shared_ptr<const amigobot_sim::World>& world)
+{
+  amigobot_sim::SimulatorConfig config;
+  config.step = STEP;
+  config.sonar.rate = sonar_rate;
+  amigobot_sim::Simulator sim(config, layout(count), world);
+  const auto start = std::chrono::steady_clock::now();
+  const auto steps = static_cast<uint64_t>(std::llround(sim_seconds / STEP));
+  for (uint64_t k = 0; k < steps; ++k)
+  {
+    for (int i = 0; i < count; ++i)
+    {
+      sim.setCommand(i, SPEED, TURN);
+    }
+    sim.step();
+  }
+  if (sim.collisionCount() != 0)
+  {
+    std::printf("  (warning: %lu collisions in the core run)\n", static_cast<unsigned long>(sim.collisionCount()));
+  }
+  return seconds(start);
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "amigobot_sim_bench", ros::init_options::AnonymousName);
+  std::string world_file;
+  double sim_seconds = 20.0;
+  std::vector<int> counts{1, 10, 50};
+  for (int i = 1; i + 1 < argc; i += 2)
+  {
+    const std::string flag = argv[i];
+    if (flag == "--world")
+    {
+      world_file = argv[i + 1];
+    }
+    else if (flag == "--seconds")
+    {
+      sim_seconds = std::stod(argv[i + 1]);
+    }
+    else if (flag == "--robots")
+    {
+      counts.clear();
+      std::stringstream list(argv[i + 1]);
+      std::string item;
+      while (std::getline(list, item, ','))
+      {
+        counts.push_back(std::stoi(item));
+      }
+    }
+  }
+  auto world = world_file.empty() ? std::make_shared<amigobot_sim::World>() :
+                                    std::make_shared<amigobot_sim::World>(amigobot_sim::loadWorldFile(world_file));
+  std::printf(
+      "amigobot_sim benchmark: %.0f s simulated per case, physics %.0f Hz, 8 sonars x %.0f Hz per robot, "
+      "odometry noise on, world %s, one thread\n",
+      sim_seconds, 1.0 / STEP, SONAR_RATE, world_file.empty() ? "empty" : world_file.c_str());
+  std::printf("%6s | %12s %12s %12s | %12s | %9s %9s %9s\n", "robots", "core-physics", "core+sonar", "full ROS",
+              "RTF full ROS", "physics%", "sonar%", "ROS pub%");
+  for (int count : counts)
+  {
+    // Best of REPEATS: the machine is shared, and the minimum is the least disturbed measurement.
+    double physics_wall = 1e300;
+    double core_wall = 1e300;
+    for (int r = 0; r < REPEATS; ++r)
+    {
+      physics_wall = std::min(physics_wall, runCore(count, sim_seconds, 0.0, world));
+      core_wall = std::min(core_wall, runCore(count, sim_seconds, SONAR_RATE, world));
+    }
+
+    const std::string ns = "bench_n" + std::to_string(count);
+    ros::NodeHandle pnh("~" + ns);
+    XmlRpc::XmlRpcValue names;
+    XmlRpc::XmlRpcValue poses;
+    const auto robots = layout(count);
+    for (int i = 0; i < count; ++i)
+    {
+      names[i] = robots[i].name;
+      poses[i][0] = robots[i].initial_pose.x;
+      poses[i][1] = robots[i].initial_pose.y;
+      poses[i][2] = robots[i].initial_pose.theta;
+    }
+    pnh.setParam("robots", names);
+    pnh.setParam("initial_poses", poses);
+    pnh.setParam("lockstep", true);  // the loop thread stays idle; we step here
+    pnh.setParam("step", STEP);
+    pnh.setParam("sonar_rate", SONAR_RATE);
+    if (!world_file.empty())
+    {
+      pnh.setParam("world", world_file);
+    }
+    amigobot_sim::SimulatorRos simulator(ros::NodeHandle(ns), pnh);
+    std::string error;
+    if (!simulator.init(error))
+    {
+      std::printf("init failed: %s\n", error.c_str());
+      return 1;
+    }
+    const auto steps = static_cast<uint64_t>(std::llround(sim_seconds / STEP));
+    double full_wall = 1e300;
+    for (int r = 0; r < REPEATS; ++r)
+    {
+      const auto start = std::chrono::steady_clock::now();
+      for (uint64_t k = 0; k < steps; ++k)
+      {
+        for (int i = 0; i < count; ++i)
+        {
+          simulator.setCommand(i, SPEED, TURN);
+        }
+        simulator.runSteps(1);
+      }
+      full_wall = std::min(full_wall, seconds(start));
+    }
+    const double sonar_wall = std::max(0.0, core_wall - physics_wall);
+    const double publish_wall = std::max(0.0, full_wall - core_wall);
+    std::printf("%6d | %10.1fx %11.1fx %11.1fx | %11.1fx | %8.0f%% %8.0f%% %8.0f%%\n", count,
+                sim_seconds / physics_wall, sim_seconds / core_wall, sim_seconds / full_wall, sim_seconds / full_wall,
+                100.0 * physics_wall / full_wall, 100.0 * sonar_wall / full_wall, 100.0 * publish_wall / full_wall);
+    std::printf(
+        "       | in-node timers over %d runs: core step %.3f s, message building + publishing %.3f s; "
+        "%.0f sonar + %.0f odom/ground_truth messages per simulated s\n",
+        REPEATS, simulator.corePhysicsSeconds(), simulator.publishSeconds(), count * 8 * SONAR_RATE, count * 2 * 50.0);
+  }
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) > 0)
+  {
+    std::printf(
+        "(columns 2-4: real-time factor = simulated s / wall s, best of %d; no subscribers connected; "
+        "load average %.2f on this machine while measuring)\n",
+        REPEATS, load[0]);
+  }
+  return 0;
+}
