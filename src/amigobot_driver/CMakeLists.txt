@@ -10,7 +10,7 @@ find_package(Threads REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_core
+  LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
   CATKIN_DEPENDS diagnostic_msgs geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs std_srvs tf2
                  tf2_ros
 )
@@ -30,14 +30,27 @@ add_executable(amigobot_emulator src/emulator_main.cpp)
 target_compile_options(amigobot_emulator PRIVATE ${AMIGOBOT_WARNINGS})
 target_link_libraries(amigobot_emulator ${PROJECT_NAME}_core)
 
-install(TARGETS ${PROJECT_NAME}_core amigobot_emulator
+# Thin ROS shell: the Driver class, as a nodelet (amigobot_driver/Driver) and as a node.
+add_library(${PROJECT_NAME}_ros src/ros/driver.cpp src/ros/driver_nodelet.cpp)
+target_compile_options(${PROJECT_NAME}_ros PRIVATE ${AMIGOBOT_WARNINGS})
+target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_ros ${catkin_EXPORTED_TARGETS})
+
+add_executable(${PROJECT_NAME}_node src/ros/driver_node.cpp)
+target_compile_options(${PROJECT_NAME}_node PRIVATE ${AMIGOBOT_WARNINGS})
+target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+
+install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_ros amigobot_emulator
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
   catkin_add_gtest(test_amigobot_codec test/gtest_main.cpp test/test_protocol.cpp test/test_parser.cpp test/test_sip.cpp)
   target_compile_options(test_amigobot_codec PRIVATE ${AMIGOBOT_WARNINGS})
   target_link_libraries(test_amigobot_codec ${PROJECT_NAME}_core)
@@ -45,4 +58,17 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_amigobot_link test/gtest_main.cpp test/test_link.cpp TIMEOUT 120)
   target_compile_options(test_amigobot_link PRIVATE ${AMIGOBOT_WARNINGS})
   target_link_libraries(test_amigobot_link ${PROJECT_NAME}_core)
+
+  # Driver node + in-process emulator on a pty: cmd_vel, odometry over a 5 m drive, watchdog, sonar, services.
+  add_rostest_gtest(test_driver_emulator test/rostest/driver_emulator.test test/gtest_main_ros.cpp
+    test/rostest/test_driver_emulator.cpp)
+  target_compile_options(test_driver_emulator PRIVATE ${AMIGOBOT_WARNINGS})
+  target_link_libraries(test_driver_emulator ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+  add_dependencies(test_driver_emulator ${PROJECT_NAME}_node)
+  # Bad parameters: the node refuses to start and never opens the port.
+  add_rostest_gtest(test_driver_bad_params test/rostest/driver_bad_params.test test/gtest_main_ros.cpp
+    test/rostest/test_driver_bad_params.cpp)
+  target_compile_options(test_driver_bad_params PRIVATE ${AMIGOBOT_WARNINGS})
+  target_link_libraries(test_driver_bad_params ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+  add_dependencies(test_driver_bad_params ${PROJECT_NAME}_node)
 endif()

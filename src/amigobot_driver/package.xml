@@ -24,4 +24,8 @@
   <depend>tf2_ros</depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
+
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -110,14 +110,16 @@ void RobotClient::waitFor(double seconds)
   wait_cv_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return stop_requested_.load(); });
 }
 
-void RobotClient::command(double linear_m_s, double angular_rad_s)
+VelocityCommand RobotClient::command(double linear_m_s, double angular_rad_s)
 {
+  VelocityCommand result{linear_m_s, angular_rad_s, false};
   std::shared_ptr<Session> session;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!std::isfinite(linear_m_s) || !std::isfinite(angular_rad_s))
     {
       linear_m_s = angular_rad_s = 0.0;
+      result = VelocityCommand{0.0, 0.0, true};
     }
     last_command_time_s_ = clock_();
     commanded_linear_ = linear_m_s;
@@ -133,12 +135,14 @@ void RobotClient::command(double linear_m_s, double angular_rad_s)
       const VelocityCommand applied = session->setVelocity(linear_m_s, angular_rad_s);
       std::lock_guard<std::mutex> lock(mutex_);
       status_.applied = applied;
+      result = applied;
     }
     catch (const LinkError& e)
     {
       log(LogLevel::WARN, std::string("velocity command not sent: ") + e.what());
     }
   }
+  return result;
 }
 
 bool RobotClient::setMotorsEnabled(bool enabled, std::string* message)

@@ -81,7 +81,8 @@ public:
   void stop();
 
   // A velocity command (cmd_vel). Sent at once if connected; NaN/Inf stops the robot. Thread-safe.
-  void command(double linear_m_s, double angular_rad_s);
+  // Returns what was applied (clamped to the robot's limits), or the request if not connected.
+  VelocityCommand command(double linear_m_s, double angular_rad_s);
   // ENABLE 1/0. False with *message if not connected.
   bool setMotorsEnabled(bool enabled, std::string* message);
 
