@@ -19,13 +19,21 @@ mkdir -p build/lint_results
 (cd build && ctest --output-on-failure ${CTEST_ARGS:-})
 ctest_rc=$?
 
+# The main job, shortened, end to end (figures, summary numbers against the rostests' bounds).
+main_job_rc=0
+if [ -f test/main_job/test_main_job.py ]; then
+  mkdir -p build/test_results/main_job
+  /usr/bin/python3 test/main_job/test_main_job.py --junit build/test_results/main_job/main_job.xml
+  main_job_rc=$?
+fi
+
 bash scripts/lint.sh build/lint_results
 lint_rc=$?
 
 /usr/bin/python3 scripts/summarize_tests.py build/test_results build/lint_results --ctest-log build/Testing/Temporary/LastTest.log
 summary_rc=$?
 
-if [ $ctest_rc -ne 0 ] || [ $lint_rc -ne 0 ] || [ $summary_rc -ne 0 ]; then
+if [ $ctest_rc -ne 0 ] || [ $main_job_rc -ne 0 ] || [ $lint_rc -ne 0 ] || [ $summary_rc -ne 0 ]; then
   exit 1
 fi
 exit 0
