@@ -115,6 +115,23 @@ TEST(World, NearestObstacleIsExact)
   EXPECT_EQ(world.nearestObstacle(1.0, 0.0, 0.3), 0.0);                           // inside
 }
 
+TEST(World, ClearanceLowerBoundNeverExceedsTheTrueDistance)
+{
+  const World world = World::fromShapes({}, {{1.0, 0.5, 0.4, 0.6, 0.3}, {-1.0, -1.0, 0.2, 0.2, 0.0}}, 0.01, 2.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> pos(-2.5, 2.5);
+  for (int i = 0; i < 2000; ++i)
+  {
+    const double x = pos(rng);
+    const double y = pos(rng);
+    const double exact = world.nearestObstacle(x, y, 10.0);
+    const double bound = world.clearanceLowerBound(x, y);
+    ASSERT_LE(bound, exact + 1e-9) << x << ", " << y;
+    ASSERT_GE(bound, exact - 0.03) << x << ", " << y;  // and it is tight to within about 2 cells
+  }
+  EXPECT_EQ(World().clearanceLowerBound(0.0, 0.0), INF);
+}
+
 TEST(World, LoadsShapesFile)
 {
   const World world = loadWorldFile(TEST_DATA_DIR "/arena_world.yaml");

@@ -57,6 +57,10 @@ public:
   /// free space.
   double castRay(double x, double y, double angle, double max_range) const;
 
+  /// A lower bound [m] on the distance from (x, y) to any obstacle (from the distance transform; 0 outside the
+  /// grid, +infinity in an empty world). Cheap: one table lookup.
+  double clearanceLowerBound(double x, double y) const;
+
   /// Distance [m] from the point (x, y) to the nearest obstacle cell (exact against cell squares, 0 inside one),
   /// or `reach` when no obstacle is closer than reach [m]. A disc of radius r overlaps an obstacle iff this is < r.
   double nearestObstacle(double x, double y, double reach) const;

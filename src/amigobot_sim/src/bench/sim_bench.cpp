@@ -1,15 +1,19 @@
 // Benchmark (prints, never fails on time): real-time factor of the simulator for N robots with all sonars, split
 // into core physics, core sonar and ROS message building/publishing. Needs a ROS master (scripts/run_bench.sh
 // starts one). Usage: amigobot_sim_bench [--world FILE] [--seconds SIM_SECONDS] [--robots 1,10,50]
+// [--subscribe true]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include "amigobot_sim/ros/simulator_ros.h"
 #include "amigobot_sim/simulator.h"
@@ -75,6 +79,7 @@ int main(int argc, char** argv)
   std::string world_file;
   double sim_seconds = 20.0;
   std::vector<int> counts{1, 10, 50};
+  bool subscribe = false;  // --subscribe true: in-process subscribers to every odom, ground_truth and /tf
   for (int i = 1; i + 1 < argc; i += 2)
   {
     const std::string flag = argv[i];
@@ -85,6 +90,10 @@ int main(int argc, char** argv)
     else if (flag == "--seconds")
     {
       sim_seconds = std::stod(argv[i + 1]);
+    }
+    else if (flag == "--subscribe")
+    {
+      subscribe = std::string(argv[i + 1]) == "true";
     }
     else if (flag == "--robots")
     {
@@ -100,11 +109,12 @@ int main(int argc, char** argv)
   auto world = world_file.empty() ? std::make_shared<amigobot_sim::World>() :
                                     std::make_shared<amigobot_sim::World>(amigobot_sim::loadWorldFile(world_file));
   std::printf(
-      "amigobot_sim benchmark: %.0f s simulated per case, physics %.0f Hz, 8 sonars x %.0f Hz per robot, "
+      "amigobot_sim benchmark%s: %.0f s simulated per case, physics %.0f Hz, 8 sonars x %.0f Hz per robot, "
       "odometry noise on, world %s, one thread\n",
-      sim_seconds, 1.0 / STEP, SONAR_RATE, world_file.empty() ? "empty" : world_file.c_str());
-  std::printf("%6s | %12s %12s %12s | %12s | %9s %9s %9s\n", "robots", "core-physics", "core+sonar", "full ROS",
-              "RTF full ROS", "physics%", "sonar%", "ROS pub%");
+      subscribe ? " WITH in-process subscribers to every odom, ground_truth and /tf" : "", sim_seconds, 1.0 / STEP,
+      SONAR_RATE, world_file.empty() ? "empty" : world_file.c_str());
+  std::printf("%6s | %12s %12s %12s | %9s %9s %9s\n", "robots", "core physics", "core+sonar", "full ROS", "physics%",
+              "sonar%", "ROS pub%");
   for (int count : counts)
   {
     // Best of REPEATS: the machine is shared, and the minimum is the least disturbed measurement.
@@ -144,6 +154,25 @@ int main(int argc, char** argv)
       std::printf("init failed: %s\n", error.c_str());
       return 1;
     }
+    // A controller's view: someone listens to every odom, ground truth and /tf (deserialised on a spinner thread).
+    std::vector<ros::Subscriber> listeners;
+    std::unique_ptr<ros::AsyncSpinner> spinner;
+    uint64_t received = 0;
+    if (subscribe)
+    {
+      ros::NodeHandle nh(ns);
+      auto count_odometry = [&received](const nav_msgs::Odometry::ConstPtr&) { ++received; };
+      for (const auto& robot : robots)
+      {
+        listeners.push_back(nh.subscribe<nav_msgs::Odometry>(robot.name + "/odom", 100, count_odometry));
+        listeners.push_back(nh.subscribe<nav_msgs::Odometry>(robot.name + "/ground_truth", 100, count_odometry));
+      }
+      listeners.push_back(nh.subscribe<tf2_msgs::TFMessage>(
+          "/tf", 100, [&received](const tf2_msgs::TFMessage::ConstPtr&) { ++received; }));
+      spinner = std::make_unique<ros::AsyncSpinner>(1);
+      spinner->start();
+      ros::WallDuration(1.0).sleep();  // connections and connect callbacks
+    }
     const auto steps = static_cast<uint64_t>(std::llround(sim_seconds / STEP));
     double full_wall = 1e300;
     for (int r = 0; r < REPEATS; ++r)
@@ -159,11 +188,19 @@ int main(int argc, char** argv)
       }
       full_wall = std::min(full_wall, seconds(start));
     }
-    const double sonar_wall = std::max(0.0, core_wall - physics_wall);
-    const double publish_wall = std::max(0.0, full_wall - core_wall);
-    std::printf("%6d | %10.1fx %11.1fx %11.1fx | %11.1fx | %8.0f%% %8.0f%% %8.0f%%\n", count,
-                sim_seconds / physics_wall, sim_seconds / core_wall, sim_seconds / full_wall, sim_seconds / full_wall,
-                100.0 * physics_wall / full_wall, 100.0 * sonar_wall / full_wall, 100.0 * publish_wall / full_wall);
+    // Where the time goes in the full run: the node's own timers split core step vs publishing; the core step is
+    // split into physics and sonar in the proportion measured on the core alone.
+    const double in_node = simulator.corePhysicsSeconds() + simulator.publishSeconds();
+    const double core_share = in_node > 0.0 ? simulator.corePhysicsSeconds() / in_node : 0.0;
+    const double physics_share = core_share * std::min(1.0, physics_wall / core_wall);
+    std::printf("%6d | %10.1fx %11.1fx %11.1fx | %8.0f%% %8.0f%% %8.0f%%\n", count, sim_seconds / physics_wall,
+                sim_seconds / core_wall, sim_seconds / full_wall, 100.0 * physics_share,
+                100.0 * (core_share - physics_share), 100.0 * (1.0 - core_share));
+    if (spinner)
+    {
+      spinner->stop();
+      std::printf("       | the subscribers received %lu messages\n", static_cast<unsigned long>(received));
+    }
     std::printf(
         "       | in-node timers over %d runs: core step %.3f s, message building + publishing %.3f s; "
         "%.0f sonar + %.0f odom/ground_truth messages per simulated s\n",
@@ -173,9 +210,9 @@ int main(int argc, char** argv)
   if (getloadavg(load, 3) > 0)
   {
     std::printf(
-        "(columns 2-4: real-time factor = simulated s / wall s, best of %d; no subscribers connected; "
+        "(columns 2-4: real-time factor = simulated s / wall s, best of %d; %s; "
         "load average %.2f on this machine while measuring)\n",
-        REPEATS, load[0]);
+        REPEATS, subscribe ? "subscribers connected" : "no subscribers connected", load[0]);
   }
   return 0;
 }

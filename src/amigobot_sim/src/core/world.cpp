@@ -460,6 +460,21 @@ double World::castRay(double x, double y, double angle, double max_range) const
   return INF;
 }
 
+double World::clearanceLowerBound(double x, double y) const
+{
+  if (!grid_)
+  {
+    return INF;
+  }
+  const int cx = static_cast<int>(std::floor((x - min_x_) / resolution_));
+  const int cy = static_cast<int>(std::floor((y - min_y_) / resolution_));
+  if (cx < 0 || cy < 0 || cx >= size_x_ || cy >= size_y_)
+  {
+    return 0.0;
+  }
+  return std::max(0.0, edtAt(cx, cy) - std::sqrt(2.0) * resolution_);
+}
+
 double World::nearestObstacle(double x, double y, double reach) const
 {
   if (!grid_)

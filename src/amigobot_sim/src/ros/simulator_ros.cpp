@@ -238,6 +238,18 @@ std::string str(const T& value)
 }
 }  // namespace
 
+template <typename M>
+SimulatorRos::CountedPublisher SimulatorRos::advertiseCounted(ros::NodeHandle& nh, const std::string& topic,
+                                                              uint32_t queue_size)
+{
+  CountedPublisher counted;
+  auto subscribers = counted.subscribers;
+  counted.pub = nh.advertise<M>(
+      topic, queue_size, [subscribers](const ros::SingleSubscriberPublisher&) { ++*subscribers; },
+      [subscribers](const ros::SingleSubscriberPublisher&) { --*subscribers; });
+  return counted;
+}
+
 SimulatorRos::SimulatorRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {}
 
 SimulatorRos::~SimulatorRos()
@@ -489,20 +501,20 @@ void SimulatorRos::advertise()
   map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("/map", 1, true);
   diagnostics_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   collisions_pub_ = pnh_.advertise<std_msgs::UInt32>("collisions", 1, true);
-  tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  tf_pub_ = advertiseCounted<tf2_msgs::TFMessage>(nh_, "/tf", 100);
   static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
   io_.resize(sim_->robotCount());
-  transforms_.resize(sim_->robotCount());
+  transforms_.transforms.resize(sim_->robotCount());
   for (size_t i = 0; i < sim_->robotCount(); ++i)
   {
     RobotIo& io = io_[i];
     io.name = sim_->spec(i).name;
     ros::NodeHandle robot_nh(nh_, io.name);
-    io.odom = robot_nh.advertise<nav_msgs::Odometry>("odom", 10);
-    io.ground_truth = robot_nh.advertise<nav_msgs::Odometry>("ground_truth", 10);
+    io.odom = advertiseCounted<nav_msgs::Odometry>(robot_nh, "odom", 10);
+    io.ground_truth = advertiseCounted<nav_msgs::Odometry>(robot_nh, "ground_truth", 10);
     for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
     {
-      io.sonar[k] = robot_nh.advertise<sensor_msgs::Range>("sonar/" + std::to_string(k), 10);
+      io.sonar[k] = advertiseCounted<sensor_msgs::Range>(robot_nh, "sonar/" + std::to_string(k), 10);
       sensor_msgs::Range& range = io.range_msgs[k];
       range.header.frame_id = io.name + "/sonar_" + std::to_string(k);
       range.radiation_type = sensor_msgs::Range::ULTRASOUND;
@@ -529,8 +541,8 @@ void SimulatorRos::advertise()
                 {noisy ? 1e-4 : 1e-9, 1e-9, 1e6, 1e6, 1e6, noisy ? 1e-3 : 1e-9});  // vy is known to be 0
     io.ground_truth_msg.header.frame_id = map_frame_;
     io.ground_truth_msg.child_frame_id = io.name + "/base_link";
-    transforms_[i].header.frame_id = io.name + "/odom";
-    transforms_[i].child_frame_id = io.name + "/base_link";
+    transforms_.transforms[i].header.frame_id = io.name + "/odom";
+    transforms_.transforms[i].child_frame_id = io.name + "/base_link";
   }
   reset_srv_ = pnh_.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
       "reset", [this](std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
@@ -796,11 +808,15 @@ void SimulatorRos::stepAndPublish()
   for (const SonarReading& reading : sim_->lastSonarReadings())
   {
     RobotIo& io = io_[reading.robot];
+    if (!io.sonar[reading.transducer].wanted())
+    {
+      continue;
+    }
     sensor_msgs::Range& msg = io.range_msgs[reading.transducer];
     msg.header.stamp = toRosTime(reading.stamp);
     msg.range = std::isfinite(reading.range) ? static_cast<float>(reading.range) :
                                                std::numeric_limits<float>::infinity();  // REP 117: no echo
-    io.sonar[reading.transducer].publish(msg);
+    io.sonar[reading.transducer].pub.publish(msg);
   }
   if (!sim_->lastCollisions().empty())
   {
@@ -841,7 +857,10 @@ void SimulatorRos::publishStates()
                                        noisy ? odometry.headingVariance() + 1e-6 : 1e-9});
     odom.twist.twist.linear.x = state.v * odometry.linearScale();
     odom.twist.twist.angular.z = state.omega * odometry.angularScale();
-    io.odom.publish(odom);
+    if (io.odom.wanted())
+    {
+      io.odom.pub.publish(odom);
+    }
 
     nav_msgs::Odometry& truth = io.ground_truth_msg;
     truth.header.stamp = stamp;
@@ -850,15 +869,21 @@ void SimulatorRos::publishStates()
     truth.pose.pose.orientation = yawToQuaternion(state.ground_truth.theta);
     truth.twist.twist.linear.x = state.v;
     truth.twist.twist.angular.z = state.omega;
-    io.ground_truth.publish(truth);
+    if (io.ground_truth.wanted())
+    {
+      io.ground_truth.pub.publish(truth);
+    }
 
-    geometry_msgs::TransformStamped& t = transforms_[i];
+    geometry_msgs::TransformStamped& t = transforms_.transforms[i];
     t.header.stamp = stamp;
     t.transform.translation.x = odom_pose.x;
     t.transform.translation.y = odom_pose.y;
     t.transform.rotation = odom.pose.pose.orientation;
   }
-  tf_broadcaster_->sendTransform(transforms_);
+  if (tf_pub_.wanted())
+  {
+    tf_pub_.pub.publish(transforms_);
+  }
 }
 
 void SimulatorRos::publishCollisions()

@@ -21,8 +21,8 @@
 #include <sensor_msgs/Range.h>
 #include <std_srvs/Empty.h>
 #include <std_srvs/SetBool.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/static_transform_broadcaster.h>
-#include <tf2_ros/transform_broadcaster.h>
 
 #include "amigobot_sim/simulator.h"
 
@@ -54,13 +54,24 @@ public:
   const Simulator& simulator() const { return *sim_; }
 
 private:
+  /// A publisher that knows whether anyone listens, without roscpp's by-name lookup (linear in the number of
+  /// publications: with 50 robots it dominated the cost of publishing to topics nobody subscribed to).
+  struct CountedPublisher
+  {
+    ros::Publisher pub;
+    std::shared_ptr<std::atomic<int>> subscribers{std::make_shared<std::atomic<int>>(0)};
+    bool wanted() const { return subscribers->load(std::memory_order_relaxed) > 0; }
+  };
+  template <typename M>
+  static CountedPublisher advertiseCounted(ros::NodeHandle& nh, const std::string& topic, uint32_t queue_size);
+
   struct RobotIo
   {
     std::string name;
     ros::Subscriber cmd_vel;
-    ros::Publisher odom;
-    ros::Publisher ground_truth;
-    std::array<ros::Publisher, AMIGOBOT_SONAR_COUNT> sonar;
+    CountedPublisher odom;
+    CountedPublisher ground_truth;
+    std::array<CountedPublisher, AMIGOBOT_SONAR_COUNT> sonar;
     ros::ServiceServer enable_motors;
     nav_msgs::Odometry odom_msg;
     nav_msgs::Odometry ground_truth_msg;
@@ -96,9 +107,9 @@ private:
   ros::ServiceServer reset_srv_;
   ros::ServiceServer set_pose_srv_;
   ros::ServiceServer step_srv_;
-  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  CountedPublisher tf_pub_;  ///< /tf (what tf2_ros::TransformBroadcaster does, plus the subscriber count)
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
-  std::vector<geometry_msgs::TransformStamped> transforms_;
+  tf2_msgs::TFMessage transforms_;
 
   std::mutex mutex_;
   std::thread thread_;
