@@ -71,4 +71,37 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_options(test_driver_bad_params PRIVATE ${AMIGOBOT_WARNINGS})
   target_link_libraries(test_driver_bad_params ${PROJECT_NAME}_core ${catkin_LIBRARIES})
   add_dependencies(test_driver_bad_params ${PROJECT_NAME}_node)
+
+  # libFuzzer target for the parser, built with clang when it and the libFuzzer runtime are available
+  # (test/fuzz/README.md); test_fuzz_parser runs it for ~10 s on the seed corpus, or reports SKIPPED.
+  find_program(AMIGOBOT_CLANGXX clang++)
+  set(AMIGOBOT_FUZZER "")
+  if(AMIGOBOT_CLANGXX)
+    set(probe_source ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe.cpp)
+    file(WRITE ${probe_source} "#include <cstddef>\n#include <cstdint>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }\n")
+    execute_process(
+      COMMAND ${AMIGOBOT_CLANGXX} -fsanitize=fuzzer,address ${probe_source} -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe
+      RESULT_VARIABLE probe_result OUTPUT_QUIET ERROR_QUIET)
+    if(probe_result EQUAL 0)
+      set(AMIGOBOT_FUZZER ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION}/fuzz_packet_parser)
+      set(fuzz_sources test/fuzz/fuzz_packet_parser.cpp ${AMIGOBOT_CODEC_SOURCES})
+      add_custom_command(OUTPUT ${AMIGOBOT_FUZZER}
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION}
+        COMMAND ${AMIGOBOT_CLANGXX} -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined
+                -fno-sanitize-recover=undefined -I${CMAKE_CURRENT_SOURCE_DIR}/include ${fuzz_sources} -o ${AMIGOBOT_FUZZER}
+        DEPENDS ${fuzz_sources} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+        COMMENT "Building libFuzzer target fuzz_packet_parser with clang")
+      add_custom_target(fuzz_packet_parser DEPENDS ${AMIGOBOT_FUZZER})
+      add_dependencies(tests fuzz_packet_parser)
+    else()
+      message(STATUS "${PROJECT_NAME}: clang++ cannot link -fsanitize=fuzzer (install libclang-rt-14-dev); "
+                     "skipping the fuzz target")
+    endif()
+  else()
+    message(STATUS "${PROJECT_NAME}: no clang++; skipping the fuzz target")
+  endif()
+  catkin_add_gtest(test_fuzz_parser test/gtest_main.cpp test/test_fuzz_parser.cpp TIMEOUT 60)
+  target_compile_options(test_fuzz_parser PRIVATE ${AMIGOBOT_WARNINGS})
+  target_compile_definitions(test_fuzz_parser PRIVATE AMIGOBOT_FUZZER_BINARY="${AMIGOBOT_FUZZER}"
+                                                      AMIGOBOT_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz_corpus")
 endif()
