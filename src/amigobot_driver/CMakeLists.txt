@@ -40,7 +40,16 @@ add_executable(${PROJECT_NAME}_node src/ros/driver_node.cpp)
 target_compile_options(${PROJECT_NAME}_node PRIVATE ${AMIGOBOT_WARNINGS})
 target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
-install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_ros amigobot_emulator
+# Benchmarks: print numbers, never fail (bench/, launch/benchmark.launch).
+add_executable(${PROJECT_NAME}_benchmark bench/benchmark_core.cpp)
+target_compile_options(${PROJECT_NAME}_benchmark PRIVATE ${AMIGOBOT_WARNINGS})
+target_link_libraries(${PROJECT_NAME}_benchmark ${PROJECT_NAME}_core)
+add_executable(${PROJECT_NAME}_ros_benchmark bench/benchmark_ros.cpp)
+target_compile_options(${PROJECT_NAME}_ros_benchmark PRIVATE ${AMIGOBOT_WARNINGS})
+target_link_libraries(${PROJECT_NAME}_ros_benchmark ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+
+install(TARGETS ${PROJECT_NAME}_benchmark ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_ros
+  ${PROJECT_NAME}_ros_benchmark amigobot_emulator
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
