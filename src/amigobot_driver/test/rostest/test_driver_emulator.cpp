@@ -330,9 +330,9 @@ TEST(DriverEmulator, WatchdogStopsTheRobotWhenCmdVelStops)
   ASSERT_TRUE(h.waitUntil([&] { return h.emulator().state().target_v_mm_s == 300.0; }, 0.5));
   ASSERT_TRUE(h.waitUntil([&] { return h.emulator().state().target_v_mm_s == 0.0; }, 2.0));
   const double stopped_after = (ros::WallTime::now() - sent).toSec();
-  EXPECT_GT(stopped_after, 0.48);
-  EXPECT_LT(stopped_after, 0.62);
-  std::printf("watchdog: stop command %.3f s after the last cmd_vel (cmd_vel_timeout 0.5 s)\n", stopped_after);
+  EXPECT_GT(stopped_after, 0.28);
+  EXPECT_LT(stopped_after, 0.45);
+  std::printf("watchdog: stop command %.3f s after the last cmd_vel (cmd_vel_timeout 0.3 s)\n", stopped_after);
   EXPECT_TRUE(h.waitUntil([&] { return h.emulator().state().v_mm_s == 0.0; }, 1.0));
   EXPECT_TRUE(h.waitUntil(
       [&] {
