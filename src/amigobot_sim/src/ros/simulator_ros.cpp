@@ -238,6 +238,24 @@ std::string str(const T& value)
 }
 }  // namespace
 
+/// Lock taken by ROS callbacks: announces itself so that the flat-out loop lets it in.
+class SimulatorRos::WaitingLock
+{
+public:
+  explicit WaitingLock(SimulatorRos& owner) : owner_(owner)
+  {
+    ++owner_.waiters_;
+    owner_.mutex_.lock();
+    --owner_.waiters_;
+  }
+  ~WaitingLock() { owner_.mutex_.unlock(); }
+  WaitingLock(const WaitingLock&) = delete;
+  WaitingLock& operator=(const WaitingLock&) = delete;
+
+private:
+  SimulatorRos& owner_;
+};
+
 template <typename M>
 SimulatorRos::CountedPublisher SimulatorRos::advertiseCounted(ros::NodeHandle& nh, const std::string& topic,
                                                               uint32_t queue_size)
@@ -364,6 +382,7 @@ bool SimulatorRos::readParameters(SimulatorConfig& config, std::vector<RobotSpec
     return false;
   }
   double beam_width_deg = config.sonar.beam_width / DEG;
+  double ray_spacing_deg = config.sonar.ray_spacing / DEG;
   double seed = static_cast<double>(config.seed);
   double publish_rate = 50.0;
   if (!params.number("step", config.step, error) ||
@@ -371,6 +390,7 @@ bool SimulatorRos::readParameters(SimulatorConfig& config, std::vector<RobotSpec
       !params.number("rate_factor", rate_factor_, error) || !params.number("publish_rate", publish_rate, error) ||
       !params.number("seed", seed, error) || !params.number("sonar_rate", config.sonar.rate, error) ||
       !params.number("sonar_beam_width_deg", beam_width_deg, error) ||
+      !params.number("sonar_ray_spacing_deg", ray_spacing_deg, error) ||
       !params.number("sonar_max_range", config.sonar.max_range, error) ||
       !params.number("sonar_min_range", config.sonar.min_range, error) ||
       !params.number("sonar_noise_std", config.sonar.range_noise_std, error) ||
@@ -382,6 +402,7 @@ bool SimulatorRos::readParameters(SimulatorConfig& config, std::vector<RobotSpec
     return false;
   }
   config.sonar.beam_width = beam_width_deg * DEG;
+  config.sonar.ray_spacing = ray_spacing_deg * DEG;
   if (pnh_.getParam("sonar_firing_order", raw))
   {
     bool ok = raw.getType() == XmlRpc::XmlRpcValue::TypeArray && raw.size() == AMIGOBOT_SONAR_COUNT;
@@ -527,7 +548,7 @@ void SimulatorRos::advertise()
         ros::TransportHints().tcpNoDelay());
     io.enable_motors = robot_nh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
         "enable_motors", [this, i](std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
-          std::lock_guard<std::mutex> lock(mutex_);
+          WaitingLock lock(*this);
           sim_->setMotorsEnabled(i, req.data);
           res.success = true;
           res.message = io_[i].name + (req.data ? ": motors enabled" : ": motors disabled");
@@ -546,7 +567,7 @@ void SimulatorRos::advertise()
   }
   reset_srv_ = pnh_.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
       "reset", [this](std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
-        std::lock_guard<std::mutex> lock(mutex_);
+        WaitingLock lock(*this);
         sim_->resetRobots();
         ROS_INFO("amigobot_sim: robots reset to their initial poses at t = %.3f s", sim_->time());
         publishStates();
@@ -554,7 +575,7 @@ void SimulatorRos::advertise()
       });
   set_pose_srv_ = pnh_.advertiseService<SetPose::Request, SetPose::Response>(
       "set_pose", [this](SetPose::Request& req, SetPose::Response& res) {
-        std::lock_guard<std::mutex> lock(mutex_);
+        WaitingLock lock(*this);
         const long index = sim_->find(req.robot);
         if (index < 0)
         {
@@ -580,7 +601,7 @@ void SimulatorRos::advertise()
       });
   step_srv_ =
       pnh_.advertiseService<Step::Request, Step::Response>("step", [this](Step::Request& req, Step::Response& res) {
-        std::lock_guard<std::mutex> lock(mutex_);
+        WaitingLock lock(*this);
         uint64_t steps = req.steps;
         if (steps == 0 && std::isfinite(req.duration) && req.duration > 0.0)
         {
@@ -700,7 +721,7 @@ void SimulatorRos::publishMap()
 
 void SimulatorRos::onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr& msg)
 {
-  std::lock_guard<std::mutex> lock(mutex_);
+  WaitingLock lock(*this);
   if (!sim_->setCommand(robot, msg->linear.x, msg->angular.z))
   {
     ROS_ERROR_THROTTLE(1.0,
@@ -731,7 +752,7 @@ void SimulatorRos::stop()
 
 void SimulatorRos::setCommand(size_t robot, double v, double omega)
 {
-  std::lock_guard<std::mutex> lock(mutex_);
+  WaitingLock lock(*this);
   sim_->setCommand(robot, v, omega);
 }
 
@@ -764,8 +785,14 @@ void SimulatorRos::loop()
     }
     if (rate_factor_ <= 0.0)
     {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stepAndPublish();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stepAndPublish();
+      }
+      while (waiters_.load() > 0 && running_)
+      {
+        std::this_thread::yield();
+      }
       continue;
     }
     const Clock::time_point now = Clock::now();

@@ -112,6 +112,9 @@ private:
   tf2_msgs::TFMessage transforms_;
 
   std::mutex mutex_;
+  /// Callbacks waiting for mutex_: the flat-out loop steps aside for them (std::mutex is not fair).
+  std::atomic<int> waiters_{0};
+  class WaitingLock;
   std::thread thread_;
   std::atomic<bool> running_{false};
   double core_seconds_{0.0};
