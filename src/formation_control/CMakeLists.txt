@@ -5,7 +5,8 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs tf2_ros)
+  diagnostic_msgs geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs tf2_ros
+  visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
@@ -17,7 +18,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
   CATKIN_DEPENDS diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs
-    tf2_ros
+    tf2_ros visualization_msgs
   DEPENDS EIGEN3 YAML_CPP
 )
 
@@ -49,7 +50,7 @@ target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIE
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 target_compile_options(${PROJECT_NAME}_ros PRIVATE ${FC_WARNINGS})
 
-set(FC_NODES centralized_controller formation_sequencer observer_controller platoon_broadcaster)
+set(FC_NODES centralized_controller formation_sequencer observer_controller platoon_broadcaster spawn_controllers)
 foreach(node ${FC_NODES})
   add_executable(${node} src/nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
@@ -57,14 +58,29 @@ foreach(node ${FC_NODES})
   target_compile_options(${node} PRIVATE ${FC_WARNINGS})
 endforeach()
 
-install(TARGETS centralized_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_ros formation_sequencer
-  observer_controller platoon_broadcaster
+# Benchmark (prints figures, not a test): controller step cost per robot for N = 2 .. 50.
+add_executable(bench_step_cost bench/bench_step_cost.cpp)
+target_link_libraries(bench_step_cost ${PROJECT_NAME}_core)
+target_compile_options(bench_step_cost PRIVATE ${FC_WARNINGS})
+
+# Benchmark nodelet: broadcast-to-cmd_vel latency inside one manager (bench/latency.launch).
+add_library(${PROJECT_NAME}_bench bench/latency_probe.cpp)
+target_link_libraries(${PROJECT_NAME}_bench ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_bench ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+target_compile_options(${PROJECT_NAME}_bench PRIVATE ${FC_WARNINGS})
+
+install(TARGETS bench_step_cost centralized_controller ${PROJECT_NAME}_bench ${PROJECT_NAME}_core ${PROJECT_NAME}_ros formation_sequencer
+  observer_controller platoon_broadcaster spawn_controllers
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
 )
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES bench/latency.launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bench)
+catkin_install_python(PROGRAMS bench/measure_rtf.py bench/perturbation_benchmark.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -78,4 +94,28 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_controller_io ${PROJECT_NAME}_core ${catkin_LIBRARIES})
   add_dependencies(test_controller_io ${${PROJECT_NAME}_EXPORTED_TARGETS} observer_controller)
   target_compile_options(test_controller_io PRIVATE ${FC_WARNINGS})
+
+  # System rostests of the workspace (test/ at the repository root, not a package): the formations in
+  # amigobot_sim, designed at launch by observer_design's design_formation. Registered only when those
+  # packages are in the workspace.
+  set(FC_SYSTEM_TEST_DIR "${PROJECT_SOURCE_DIR}/../../test")
+  if(EXISTS "${FC_SYSTEM_TEST_DIR}/formation.test" AND EXISTS "${PROJECT_SOURCE_DIR}/../amigobot_sim/package.xml"
+     AND EXISTS "${PROJECT_SOURCE_DIR}/../observer_design/src/cli/design_formation_main.cpp")
+    # The checker node of those tests (judges from ground truth).
+    catkin_add_executable_with_gtest(formation_checker test/system/formation_checker.cpp EXCLUDE_FROM_ALL)
+    target_link_libraries(formation_checker ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+    add_dependencies(formation_checker ${${PROJECT_NAME}_EXPORTED_TARGETS})
+    target_compile_options(formation_checker PRIVATE ${FC_WARNINGS})
+    foreach(spec line2 paper_section4 switch3 turn5 wedge3)
+      foreach(mode centralized decentralized)
+        add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode}
+                    DEPENDENCIES formation_checker)
+      endforeach()
+    endforeach()
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation_kill.test DEPENDENCIES formation_checker)
+  else()
+    message(STATUS "${PROJECT_NAME}: system rostests skipped (need amigobot_sim and observer_design's design_formation)")
+  endif()
 endif()

@@ -1,3 +1,4 @@
+<class_libraries>
 <library path="lib/libformation_control_ros">
   <class name="formation_control/PlatoonBroadcaster" type="formation_control::PlatoonBroadcasterNodelet"
          base_class_type="nodelet::Nodelet">
@@ -16,3 +17,10 @@
     <description>Runs the scenario's schedule of shapes and headings; a service switches by hand.</description>
   </class>
 </library>
+<library path="lib/libformation_control_bench">
+  <class name="formation_control/LatencyProbe" type="formation_control::LatencyProbeNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Benchmark: plays the broadcaster and odometry, prints broadcast-to-cmd_vel latency.</description>
+  </class>
+</library>
+</class_libraries>

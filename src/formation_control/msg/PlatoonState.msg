@@ -9,6 +9,7 @@ float64[] theta_bar              # per robot, wrap(theta - b) in (-pi, pi] [rad]
 float64[] h                      # the platoon functions h_1..h_k
 uint32 event_id                  # number of schedule events applied so far
 bool event                       # true in the broadcast in which event_id changed
+time event_stamp                 # when the latest event took effect (event 0: the first broadcast)
 float64[] event_jump_h           # h_after - h_before of the latest event, on the same poses
 float64 event_heading_change     # wrap(b_after - b_before) of the latest event [rad]
 bool halt                        # true: every controller must stop; halt_reason says why

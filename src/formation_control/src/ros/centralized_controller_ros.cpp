@@ -54,7 +54,7 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   }
   if ((now - msg->header.stamp).toSec() > timeout_)
   {
-    stop("broadcast stale: " + std::to_string((now - msg->header.stamp).toSec()) + " s old");
+    stop("broadcast stale: older than the timeout of " + std::to_string(timeout_) + " s");
     return;
   }
   double dt = period_;
@@ -124,7 +124,7 @@ void CentralizedControllerRos::onWatchdog(const ros::TimerEvent&)
   const ros::Time now = ros::Time::now();
   if (running_ && (now - last_stamp_).toSec() > timeout_)
   {
-    stop("broadcast stale: none for " + std::to_string((now - last_stamp_).toSec()) + " s");
+    stop("broadcast stale: none for more than the timeout of " + std::to_string(timeout_) + " s");
   }
   else if (!running_)
   {

@@ -37,7 +37,7 @@ Design loadDesignParameter(const ros::NodeHandle& pnh)
         "/formation/design_yaml or /formation/design");
   }
   std::vector<std::string> robots;
-  if (pnh.getParam("robots", robots) || ros::param::get("/formation/robots", robots))
+  if (pnh.getParam("robots", robots) || ros::param::get("/formation/spec/robots", robots))
   {
     if (!checkRobotsMatch(design, robots, &error))
     {

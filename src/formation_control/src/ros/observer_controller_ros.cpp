@@ -119,7 +119,7 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   }
   if ((now - msg->header.stamp).toSec() > timeout_)
   {
-    stop("broadcast stale: " + std::to_string((now - msg->header.stamp).toSec()) + " s old");
+    stop("broadcast stale: older than the timeout of " + std::to_string(timeout_) + " s");
     return;
   }
   if (!odom_ || (now - last_odom_receipt_).toSec() > timeout_)
@@ -181,11 +181,11 @@ void ObserverControllerRos::onWatchdog(const ros::TimerEvent&)
   const ros::Time now = ros::Time::now();
   if (running_ && (now - last_broadcast_stamp_).toSec() > timeout_)
   {
-    stop("broadcast stale: none for " + std::to_string((now - last_broadcast_stamp_).toSec()) + " s");
+    stop("broadcast stale: none for more than the timeout of " + std::to_string(timeout_) + " s");
   }
   else if (running_ && (now - last_odom_receipt_).toSec() > timeout_)
   {
-    stop("odometry stale: none for " + std::to_string((now - last_odom_receipt_).toSec()) + " s");
+    stop("odometry stale: none for more than the timeout of " + std::to_string(timeout_) + " s");
   }
   else if (!running_)
   {

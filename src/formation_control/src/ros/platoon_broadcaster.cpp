@@ -66,7 +66,12 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   last_.reset(new PlatoonState);
   last_->event_jump_h.assign(design_.functionCount(), 0.0);
   command_sub_ = nh.subscribe("/platoon/command", 10, &PlatoonBroadcaster::onCommand, this);
-  state_pub_ = nh.advertise<PlatoonState>("/platoon/state", 5);
+  std::string state_topic;
+  pnh.param<std::string>("state_topic", state_topic, "/platoon/state");
+  state_pub_ = nh.advertise<PlatoonState>(state_topic, 5);
+  marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/platoon/markers", 2);
+  robot_radius_ = positiveParam(pnh, "robot_radius", 0.18);
+  trails_.resize(robot_count);
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   timer_ = nh.createTimer(ros::Duration(1.0 / rate), &PlatoonBroadcaster::onTimer, this);
   ROS_INFO_STREAM("platoon_broadcaster: design '" << design_.name << "', " << robot_count << " robots, "
@@ -174,6 +179,12 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
     event.shape = command.shape;
     event.has_heading = command.set_heading;
     event.heading = command.heading;
+    const bool same_shape = event.shape.empty() || event.shape == state_.shape;
+    const bool same_heading = !event.has_heading || event.heading == state_.segment.heading;
+    if (same_shape && same_heading)
+    {
+      continue;  // nothing changes (e.g. the schedule's first entry names the initial shape): not an event
+    }
     EventJump jump;
     std::string error;
     const std::vector<double> previous_jump = msg->event ? msg->event_jump_h : std::vector<double>();
@@ -203,6 +214,10 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
   const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(state_.shape), state_.segment, poses);
   msg->header.stamp = now;
   msg->header.frame_id = map_frame_;
+  if (msg->event || msg->event_stamp.isZero())
+  {
+    msg->event_stamp = now;
+  }
   msg->shape = state_.shape;
   msg->path_heading = state_.segment.heading;
   msg->path_point.x = state_.segment.point_x;
@@ -220,17 +235,19 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
     {
       if (!controller_heard_[i].isZero() && (now - controller_heard_[i]).toSec() > controller_timeout_)
       {
-        silent << design_.robots[i] << " controller silent for " << (now - controller_heard_[i]).toSec() << " s; ";
+        silent << (silent.tellp() > 0 ? ", " : "") << design_.robots[i] << " controller silent";
       }
     }
     if (!silent.str().empty())
     {
       msg->halt = true;  // a formation with a dead member is not safe to keep driving
-      msg->halt_reason = silent.str();
+      msg->halt_reason =
+          silent.str() + " (no observer_state for more than " + std::to_string(controller_timeout_) + " s)";
     }
   }
   state_pub_.publish(msg);
   last_ = msg;
+  publishMarkers(poses);
   if (msg->halt)
   {
     report(diagnostic_msgs::DiagnosticStatus::ERROR, "halting the formation: " + msg->halt_reason);
@@ -256,6 +273,112 @@ void PlatoonBroadcaster::report(unsigned char level, const std::string& message)
   last_report_ = now;
   publishDiagnostic(diagnostics_pub_, "formation_control: platoon broadcaster", "platoon", level, message,
                     {{"shape", state_.shape}, {"event_id", std::to_string(state_.event_id)}});
+}
+
+}  // namespace formation_control
+
+namespace formation_control
+{
+void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses)
+{
+  const ros::Time now = ros::Time::now();
+  if ((now - last_trail_sample_).toSec() >= 0.5 || now < last_trail_sample_)
+  {
+    last_trail_sample_ = now;
+    for (std::size_t i = 0; i < poses.size(); ++i)
+    {
+      geometry_msgs::Point p;
+      p.x = poses[i].x;
+      p.y = poses[i].y;
+      trails_[i].push_back(p);
+      if (trails_[i].size() > 2000)
+      {
+        trails_[i].erase(trails_[i].begin(), trails_[i].begin() + 1000);
+      }
+    }
+  }
+  if (marker_pub_.getNumSubscribers() == 0 || (ros::WallTime::now() - last_markers_).toSec() < 0.2)
+  {
+    return;
+  }
+  last_markers_ = ros::WallTime::now();
+  visualization_msgs::MarkerArray array;
+  auto base = [&](const std::string& ns, int id, int type) {
+    visualization_msgs::Marker m;
+    m.header.stamp = now;
+    m.header.frame_id = map_frame_;
+    m.ns = ns;
+    m.id = id;
+    m.type = type;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1.0;
+    m.color.a = 1.0;
+    return m;
+  };
+  const Matrix& offsets = design_.shapes.at(state_.shape);
+  double ref_x = 0.0, ref_y = 0.0;
+  formationReferencePoint(offsets, state_.segment, poses, &ref_x, &ref_y);
+  const double c = std::cos(state_.segment.heading), s = std::sin(state_.segment.heading);
+  for (std::size_t i = 0; i < poses.size(); ++i)
+  {
+    const int id = static_cast<int>(i);
+    visualization_msgs::Marker slot = base("slots", id, visualization_msgs::Marker::CYLINDER);
+    slot.pose.position.x = ref_x + c * offsets(i, 0) - s * offsets(i, 1);
+    slot.pose.position.y = ref_y + s * offsets(i, 0) + c * offsets(i, 1);
+    slot.scale.x = slot.scale.y = 2.0 * robot_radius_;
+    slot.scale.z = 0.01;
+    slot.color.g = 0.8;
+    slot.color.a = 0.4;
+    array.markers.push_back(slot);
+    visualization_msgs::Marker body = base("footprints", id, visualization_msgs::Marker::CYLINDER);
+    body.pose.position.x = poses[i].x;
+    body.pose.position.y = poses[i].y;
+    body.pose.position.z = 0.1;
+    body.scale.x = body.scale.y = 2.0 * robot_radius_;
+    body.scale.z = 0.2;
+    body.color.b = 0.9;
+    body.color.r = 0.2;
+    body.color.a = 0.7;
+    array.markers.push_back(body);
+    visualization_msgs::Marker heading = base("headings", id, visualization_msgs::Marker::ARROW);
+    heading.pose.position = body.pose.position;
+    heading.pose.position.z = 0.21;
+    heading.pose.orientation.z = std::sin(0.5 * poses[i].theta);
+    heading.pose.orientation.w = std::cos(0.5 * poses[i].theta);
+    heading.scale.x = 2.0 * robot_radius_;
+    heading.scale.y = heading.scale.z = 0.05;
+    heading.color.r = heading.color.g = 1.0;
+    array.markers.push_back(heading);
+    visualization_msgs::Marker trail = base("trails", id, visualization_msgs::Marker::LINE_STRIP);
+    trail.points = trails_[i];
+    trail.scale.x = 0.03;
+    trail.color.r = 0.3;
+    trail.color.g = 0.3;
+    trail.color.b = 1.0;
+    if (trail.points.size() >= 2)
+    {
+      array.markers.push_back(trail);
+    }
+    visualization_msgs::Marker label = base("names", id, visualization_msgs::Marker::TEXT_VIEW_FACING);
+    label.pose.position = body.pose.position;
+    label.pose.position.z = 0.5;
+    label.scale.z = 0.2;
+    label.color.r = label.color.g = label.color.b = 1.0;
+    label.text = design_.robots[i];
+    array.markers.push_back(label);
+  }
+  visualization_msgs::Marker path = base("path", 0, visualization_msgs::Marker::LINE_LIST);
+  geometry_msgs::Point a, b;
+  a.x = state_.segment.point_x - 100.0 * c;
+  a.y = state_.segment.point_y - 100.0 * s;
+  b.x = state_.segment.point_x + 100.0 * c;
+  b.y = state_.segment.point_y + 100.0 * s;
+  path.points = {a, b};
+  path.scale.x = 0.02;
+  path.color.r = 1.0;
+  path.color.g = 0.5;
+  array.markers.push_back(path);
+  marker_pub_.publish(array);
 }
 
 }  // namespace formation_control

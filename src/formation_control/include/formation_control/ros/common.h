@@ -22,7 +22,7 @@ public:
 
 /// Loads the design: private `~design_yaml` (the file's text) or `~design` (a path), else the same names under
 /// the global `/formation` namespace (where the launch files put them). Checks the launched robots when a
-/// `~robots` or `/formation/robots` list is set. Throws ConfigurationError.
+/// `~robots` or `/formation/spec/robots` list is set (the launch files load the spec there). Throws ConfigurationError.
 Design loadDesignParameter(const ros::NodeHandle& pnh);
 
 /// A positive finite double parameter with a default; throws ConfigurationError naming it.

@@ -12,6 +12,7 @@
 #include <ros/ros.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <deque>
 #include <memory>
@@ -25,7 +26,8 @@ class PlatoonBroadcaster
 public:
   /// Parameters (private): rate [Hz] (20), pose_source (ground_truth | tf), timeout [s] (0.3, pose age),
   /// map_frame (map), base_frame_suffix (/base_link), monitor_controllers (true), controller_timeout [s] (1.0),
-  /// initial_shape, path_point [x, y] (m). Throws ConfigurationError.
+  /// initial_shape, path_point [x, y] (m), state_topic (/platoon/state), robot_radius [m] (0.18, rviz only).
+  /// Throws ConfigurationError.
   PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh);
 
 private:
@@ -36,6 +38,8 @@ private:
   /// Fills poses; returns false with the offending robots in `why`.
   bool gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why);
   void report(unsigned char level, const std::string& message);
+  /// rviz: desired slots, footprints, trails and the path line on /platoon/markers (throttled, wall clock).
+  void publishMarkers(const std::vector<Pose2D>& poses);
 
   Design design_;
   std::string pose_source_, map_frame_, base_frame_suffix_;
@@ -54,7 +58,11 @@ private:
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber command_sub_;
-  ros::Publisher state_pub_, diagnostics_pub_;
+  ros::Publisher state_pub_, diagnostics_pub_, marker_pub_;
+  ros::WallTime last_markers_;
+  ros::Time last_trail_sample_;
+  std::vector<std::vector<geometry_msgs::Point>> trails_;
+  double robot_radius_ = 0.18;  ///< [m] footprint drawn in rviz
   ros::Timer timer_;
   std::string reported_;
   ros::Time last_report_;

@@ -1,0 +1,73 @@
+<!-- The formation on real AmigoBots: one amigobot_driver per robot and each robot's observer controller on its own
+     machine (robotN_address; the default runs everything here), the broadcaster reading poses from tf (odometry,
+     as in the paper's experiment) and the sequencer. Written for the two-robot specs (line2, the paper's
+     experiment); for N robots add one include per robot.
+       roslaunch launch/hw_formation.launch scenario:=line2 robot1_port:=/dev/ttyUSB0 robot2_port:=192.168.1.12:8101 -->
+<launch>
+  <arg name="scenario" default="line2"/>
+  <arg name="spec" default="$(dirname)/../scenarios/$(arg scenario).yaml"/>
+  <arg name="design" default="" doc="design file; empty: design_formation designs the spec at launch"/>
+  <arg name="mode" default="decentralized" doc="decentralized | centralized (the centralised baseline runs here)"/>
+  <arg name="pose_source" default="tf"/>
+  <arg name="rate" default="20.0"/>
+  <arg name="timeout" default="0.3"/>
+  <arg name="robot1" default="robot1"/>
+  <arg name="robot2" default="robot2"/>
+  <arg name="robot1_port" default="/dev/ttyUSB0"/>
+  <arg name="robot2_port" default="/dev/ttyUSB1"/>
+  <arg name="robot1_initial_pose" default="[-0.4, -0.5, 1.5708]" doc="must match the spec's initial_poses"/>
+  <arg name="robot2_initial_pose" default="[-0.6, 0.6, 0.0]"/>
+  <arg name="robot1_address" default="localhost"/>
+  <arg name="robot2_address" default="localhost"/>
+  <arg name="env_loader" default="/opt/formation_ws/devel/env.sh" doc="env script on the robots' machines"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="/tmp/formation_hw_$(arg scenario).bag"/>
+  <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
+
+  <param name="/use_sim_time" value="false"/>
+  <machine name="localhost" address="localhost" default="true"/>
+  <machine name="$(arg robot1)_host" address="$(arg robot1_address)" env-loader="$(arg env_loader)" default="never"
+           unless="$(eval robot1_address == 'localhost')"/>
+  <machine name="$(arg robot2)_host" address="$(arg robot2_address)" env-loader="$(arg env_loader)" default="never"
+           unless="$(eval robot2_address == 'localhost')"/>
+
+  <param if="$(eval design == '')" name="/formation/design_yaml"
+         command="rosrun observer_design design_formation $(arg spec) -o -"/>
+  <param unless="$(eval design == '')" name="/formation/design_yaml" textfile="$(arg design)"/>
+  <rosparam command="load" file="$(arg spec)" ns="/formation/spec"/>
+
+  <node pkg="formation_control" type="platoon_broadcaster" name="platoon_broadcaster" output="screen" required="true">
+    <param name="rate" value="$(arg rate)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+    <param name="pose_source" value="$(arg pose_source)"/>
+  </node>
+  <node pkg="formation_control" type="formation_sequencer" name="formation_sequencer" output="screen"
+        required="true"/>
+  <node if="$(eval mode == 'centralized')" pkg="formation_control" type="centralized_controller"
+        name="centralized_controller" output="screen" required="true">
+    <param name="rate" value="$(arg rate)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+  </node>
+
+  <include file="$(dirname)/robot_formation.launch">
+    <arg name="robot" value="$(arg robot1)"/>
+    <arg name="port" value="$(arg robot1_port)"/>
+    <arg name="initial_pose" value="$(arg robot1_initial_pose)"/>
+    <arg name="machine" value="$(eval 'localhost' if robot1_address == 'localhost' else robot1 + '_host')"/>
+    <arg name="controller" value="$(eval mode == 'decentralized')"/>
+    <arg name="rate" value="$(arg rate)"/>
+    <arg name="timeout" value="$(arg timeout)"/>
+  </include>
+  <include file="$(dirname)/robot_formation.launch">
+    <arg name="robot" value="$(arg robot2)"/>
+    <arg name="port" value="$(arg robot2_port)"/>
+    <arg name="initial_pose" value="$(arg robot2_initial_pose)"/>
+    <arg name="machine" value="$(eval 'localhost' if robot2_address == 'localhost' else robot2 + '_host')"/>
+    <arg name="controller" value="$(eval mode == 'decentralized')"/>
+    <arg name="rate" value="$(arg rate)"/>
+    <arg name="timeout" value="$(arg timeout)"/>
+  </include>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
+        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(odom|cmd_vel|observer_state|battery)'"/>
+</launch>

@@ -1,0 +1,76 @@
+<!-- A formation in simulation: designs the spec (or takes a design file), starts amigobot_sim with the spec's
+     robots, initial poses and limits, the platoon broadcaster, one observer controller per robot (or the
+     centralised baseline), the formation sequencer, and optionally rviz and a bag. Everything on sim time.
+       roslaunch launch/sim_formation.launch scenario:=wedge3 mode:=decentralized rviz:=true
+       roslaunch launch/sim_formation.launch spec:=/path/to/spec.yaml design:=/path/to/design.yaml -->
+<launch>
+  <arg name="scenario" default="wedge3" doc="spec name in scenarios/ (or set spec:=PATH)"/>
+  <arg name="spec" default="$(dirname)/../scenarios/$(arg scenario).yaml" doc="formation spec file"/>
+  <arg name="design" default="" doc="design file; empty: design_formation designs the spec at launch"/>
+  <arg name="mode" default="decentralized" doc="decentralized (observer controllers) | centralized (u = F S)"/>
+  <arg name="pose_source" default="ground_truth" doc="ground_truth (external tracker) | tf (odometry)"/>
+  <arg name="rviz" default="false"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="/tmp/formation_$(arg scenario)_$(arg mode).bag" doc="bag path when record:=true"/>
+  <arg name="rate_factor" default="1.0" doc="simulator speed: 1 real time, k times, 0 flat out"/>
+  <arg name="odometry_noise" default="false"/>
+  <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar"/>
+  <arg name="seed" default="1"/>
+  <arg name="rate" default="20.0" doc="broadcast and controller rate [Hz]"/>
+  <arg name="timeout" default="0.3" doc="input age at which a robot stops [s]"/>
+  <arg name="run_schedule" default="true" doc="false: only the service switches shape/heading"/>
+  <arg name="spawn_controllers" default="true" doc="false: start the observer controllers yourself"/>
+  <arg name="manager" default="formation_manager"/>
+  <arg name="broadcast_topic" default="/platoon/state" doc="where the broadcaster publishes (tests relay it)"/>
+  <!-- Fails at parse time with "... is not in list" for any other mode. -->
+  <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <param if="$(eval design == '')" name="/formation/design_yaml"
+         command="rosrun observer_design design_formation $(arg spec) -o -"/>
+  <param unless="$(eval design == '')" name="/formation/design_yaml" textfile="$(arg design)"/>
+  <!-- The robots launched (checked against the design by every component). -->
+  <rosparam command="load" file="$(arg spec)" ns="/formation/spec"/>
+
+  <include file="$(find amigobot_sim)/launch/amigobot_sim.launch">
+    <arg name="scenario" value="$(arg spec)"/>
+    <arg name="rate_factor" value="$(arg rate_factor)"/>
+    <arg name="odometry_noise" value="$(arg odometry_noise)"/>
+    <arg name="sonar_rate" value="$(arg sonar_rate)"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+
+  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+    <param name="num_worker_threads" value="2"/>
+  </node>
+  <node pkg="nodelet" type="nodelet" name="platoon_broadcaster" output="screen" required="true"
+        args="load formation_control/PlatoonBroadcaster $(arg manager) --no-bond">
+    <param name="rate" value="$(arg rate)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+    <param name="pose_source" value="$(arg pose_source)"/>
+    <param name="state_topic" value="$(arg broadcast_topic)"/>
+  </node>
+  <node pkg="nodelet" type="nodelet" name="formation_sequencer" output="screen" required="true"
+        args="load formation_control/FormationSequencer $(arg manager) --no-bond">
+    <param name="run_schedule" value="$(arg run_schedule)"/>
+  </node>
+  <group if="$(eval mode == 'decentralized' and spawn_controllers)">
+    <node pkg="formation_control" type="spawn_controllers" name="spawn_controllers" output="screen" required="true">
+      <param name="manager" value="/$(arg manager)"/>
+      <param name="rate" value="$(arg rate)"/>
+      <param name="timeout" value="$(arg timeout)"/>
+    </node>
+  </group>
+  <group if="$(eval mode == 'centralized')">
+    <node pkg="nodelet" type="nodelet" name="centralized_controller" output="screen" required="true"
+          args="load formation_control/CentralizedController $(arg manager) --no-bond">
+      <param name="rate" value="$(arg rate)"/>
+      <param name="timeout" value="$(arg timeout)"/>
+    </node>
+  </group>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(dirname)/../rviz/formation.rviz"/>
+  <!-- What the figures need: the broadcast, every robot's ground truth, commands and observer state, the log. -->
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
+        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|observer_state)'"/>
+</launch>

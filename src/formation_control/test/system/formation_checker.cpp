@@ -1,0 +1,356 @@
+// System checker for the formation rostests in the workspace's test/ directory.
+// Everything is judged from the simulator's ground truth, not from the broadcast: after each schedule event the
+// platoon functions h and the heading errors theta_bar, evaluated on ground-truth poses with the active shape and
+// path segment, must fall below `tolerance` within `settle_time` and stay there; no collision; every command
+// within the limits. Modes (~check): formation | stale (cuts the broadcast for a while) | kill (kills one
+// controller node).
+#include "formation_control/ObserverState.h"
+#include "formation_control/PlatoonState.h"
+#include "formation_control/platoon_functions.h"
+#include "formation_control/ros/common.h"
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/Twist.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/network.h>
+#include <ros/ros.h>
+#include <std_msgs/UInt32.h>
+#include <xmlrpcpp/XmlRpcClient.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iomanip>
+#include <limits>
+#include <mutex>
+
+namespace formation_control
+{
+namespace
+{
+struct Window  // one schedule event and the time until the next
+{
+  double start = 0.0;              ///< [s] sim time of the broadcast that applied the event
+  double last_violation = -1.0;    ///< [s] last sample above tolerance (any time in the window)
+  double max_error_settled = 0.0;  ///< after start + settle_time
+  int settled_samples = 0;
+  std::string shape;
+};
+
+class FormationChecker : public ::testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    ros::NodeHandle pnh("~");
+    design_ = loadDesignParameter(pnh);
+    pnh.param("check", check_, std::string("formation"));
+    pnh.param("duration", duration_, 0.0);
+    pnh.param("settle_time", settle_time_, 0.0);
+    duration_ = duration_ > 0.0 ? duration_ : design_.scenario.duration;  // 0: the scenario's
+    settle_time_ = settle_time_ > 0.0 ? settle_time_ : design_.scenario.settle_time;
+    pnh.param("tolerance", tolerance_, 0.05);
+    pnh.param("min_distance", min_distance_, 0.0);
+    pnh.param("stale_at", stale_at_, 20.0);
+    pnh.param("stale_for", stale_for_, 2.0);
+    pnh.param("kill_at", kill_at_, 20.0);
+    pnh.param("kill_robot", kill_robot_, std::string("robot2"));
+    const int n = design_.robotCount();
+    poses_.resize(n);
+    have_pose_.assign(n, false);
+    last_cmd_.resize(n);
+    last_cmd_time_.assign(n, -1.0);
+    first_zero_after_cut_.assign(n, -1.0);
+    for (int i = 0; i < n; ++i)
+    {
+      const std::string& robot = design_.robots[i];
+      subs_.push_back(nh_.subscribe<nav_msgs::Odometry>(
+          robot + "/ground_truth", 20, [this, i](const nav_msgs::Odometry::ConstPtr& m) { onPose(i, m); }));
+      subs_.push_back(nh_.subscribe<geometry_msgs::Twist>(
+          robot + "/cmd_vel", 20, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmd(i, m); }));
+    }
+    const bool relay = check_ == "stale";
+    subs_.push_back(
+        nh_.subscribe(relay ? "/platoon/state_raw" : "/platoon/state", 20, &FormationChecker::onPlatoon, this));
+    if (relay)
+    {
+      relay_pub_ = nh_.advertise<PlatoonState>("/platoon/state", 5);
+    }
+    subs_.push_back(nh_.subscribe("/amigobot_sim/collisions", 1, &FormationChecker::onCollisions, this));
+    subs_.push_back(nh_.subscribe("/diagnostics", 50, &FormationChecker::onDiagnostics, this));
+  }
+
+  void onPose(int i, const nav_msgs::Odometry::ConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto& q = m->pose.pose.orientation;
+    poses_[i] = Pose2D{m->pose.pose.position.x, m->pose.pose.position.y, yawOf(q.x, q.y, q.z, q.w)};
+    have_pose_[i] = true;
+  }
+
+  void onCmd(int i, const geometry_msgs::Twist::ConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now = ros::Time::now().toSec();
+    ++commands_;
+    peak_v_ = std::max(peak_v_, std::abs(m->linear.x));
+    peak_w_ = std::max(peak_w_, std::abs(m->angular.z));
+    if (!std::isfinite(m->linear.x) || !std::isfinite(m->angular.z) ||
+        std::abs(m->linear.x) > design_.limits.max_linear_speed * (1 + 1e-9) ||
+        std::abs(m->angular.z) > design_.limits.max_angular_speed * (1 + 1e-9))
+    {
+      ++limit_violations_;
+    }
+    last_cmd_[i] = *m;
+    last_cmd_time_[i] = now;
+    if (cut_start_ >= 0.0 && first_zero_after_cut_[i] < 0.0 && now >= cut_start_ && m->linear.x == 0.0 &&
+        m->angular.z == 0.0)
+    {
+      first_zero_after_cut_[i] = now - cut_start_;
+    }
+    if (resumed_at_ >= 0.0 && now > resumed_at_ + 1.0 && std::abs(m->linear.x) > 0.05)
+    {
+      moving_after_resume_ = true;
+    }
+  }
+
+  void onCollisions(const std_msgs::UInt32::ConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    collisions_ = m->data;
+  }
+
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& s : m->status)
+    {
+      if (s.level == diagnostic_msgs::DiagnosticStatus::ERROR && s.name.find("formation_control") != std::string::npos)
+      {
+        if (s.message.find("stale") != std::string::npos)
+        {
+          stale_reported_ = true;
+        }
+        if (s.message.find(kill_robot_ + " controller silent") != std::string::npos && killed_at_ >= 0.0 &&
+            kill_reported_after_ < 0.0)
+        {
+          kill_reported_after_ = ros::Time::now().toSec() - killed_at_;
+        }
+      }
+    }
+  }
+
+  void onPlatoon(const PlatoonState::ConstPtr& m)
+  {
+    const double t = m->header.stamp.toSec();
+    if (relay_pub_)
+    {
+      const bool cut = t >= stale_at_ && t < stale_at_ + stale_for_;
+      if (!cut)
+      {
+        relay_pub_.publish(m);
+        if (cut_start_ >= 0.0 && resumed_at_ < 0.0)
+        {
+          resumed_at_ = t;
+        }
+      }
+      else if (cut_start_ < 0.0)
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        cut_start_ = t;
+      }
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (bool have : have_pose_)
+    {
+      if (!have)
+      {
+        return;
+      }
+    }
+    if (windows_.empty() || m->event_id != last_event_id_)
+    {
+      windows_.push_back(Window());
+      windows_.back().start = m->event_stamp.toSec();  // the checker may have started later
+      windows_.back().shape = m->shape;
+      last_event_id_ = m->event_id;
+    }
+    const PathSegment segment{m->path_heading, m->path_point.x, m->path_point.y};
+    const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(m->shape), segment, poses_);
+    const double error = std::max(eval.h.cwiseAbs().maxCoeff(), eval.theta_bar.cwiseAbs().maxCoeff());
+    Window& w = windows_.back();
+    if (error >= tolerance_)
+    {
+      w.last_violation = t;
+    }
+    if (t >= w.start + settle_time_ && !disturbed(t))
+    {
+      w.max_error_settled = std::max(w.max_error_settled, error);
+      ++w.settled_samples;
+    }
+    last_error_ = error;
+    for (std::size_t i = 0; i < poses_.size(); ++i)
+    {
+      for (std::size_t j = i + 1; j < poses_.size(); ++j)
+      {
+        min_distance_seen_ =
+            std::min(min_distance_seen_, std::hypot(poses_[i].x - poses_[j].x, poses_[i].y - poses_[j].y));
+      }
+    }
+  }
+
+  // The stale and kill checks disturb the formation on purpose: no settling is judged after the disturbance.
+  bool disturbed(double t) const
+  {
+    return (check_ == "stale" && t >= stale_at_) || (check_ == "kill" && t >= kill_at_);
+  }
+
+  /// Asks a node to shut down through its XML-RPC API, as `rosnode kill` does (but within milliseconds).
+  static bool killNode(const std::string& node)
+  {
+    XmlRpc::XmlRpcValue args, result, payload;
+    args[0] = ros::this_node::getName();
+    args[1] = node;
+    std::string host;
+    uint32_t port = 0;
+    if (!ros::master::execute("lookupNode", args, result, payload, true) ||
+        !ros::network::splitURI(static_cast<std::string>(payload), host, port))
+    {
+      return false;
+    }
+    XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+    XmlRpc::XmlRpcValue kill_args, kill_result;
+    kill_args[0] = ros::this_node::getName();
+    kill_args[1] = std::string("killed by formation_checker");
+    return client.execute("shutdown", kill_args, kill_result);
+  }
+
+  /// Spins (the AsyncSpinner delivers) until sim time reaches `until`; false if the clock stops for 30 s wall.
+  bool runUntil(double until)
+  {
+    ros::WallTime last_progress = ros::WallTime::now();
+    double last_t = ros::Time::now().toSec();
+    while (ros::ok() && ros::Time::now().toSec() < until)
+    {
+      ros::WallDuration(0.01).sleep();
+      const double t = ros::Time::now().toSec();
+      if (t > last_t)
+      {
+        last_t = t;
+        last_progress = ros::WallTime::now();
+      }
+      else if ((ros::WallTime::now() - last_progress).toSec() > 30.0)
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void checkFormation()
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::cout << std::fixed << std::setprecision(3) << "formation check '" << design_.name << "': " << windows_.size()
+              << " windows, tolerance " << tolerance_ << ", settle_time " << settle_time_ << " s" << std::endl;
+    ASSERT_FALSE(windows_.empty()) << "no broadcast with all ground-truth poses was seen";
+    for (std::size_t k = 0; k < windows_.size(); ++k)
+    {
+      const Window& w = windows_[k];
+      const double settled_after = w.last_violation < 0.0 ? 0.0 : w.last_violation - w.start;
+      std::cout << "  event " << k << " at t = " << w.start << " s, shape '" << w.shape << "': below tolerance "
+                << settled_after << " s after the event, max error after settle_time " << w.max_error_settled << " ("
+                << w.settled_samples << " samples)" << std::endl;
+      const bool last_window = k + 1 == windows_.size();
+      if (!last_window || !disturbed(w.start + settle_time_))
+      {
+        EXPECT_GT(w.settled_samples, 0) << "event " << k << ": no time left after settle_time to judge";
+      }
+      EXPECT_LT(w.max_error_settled, tolerance_) << "event " << k << " at t = " << w.start;
+    }
+    std::cout << "  min centre distance " << min_distance_seen_ << " m, collisions " << collisions_ << ", peak |v| "
+              << peak_v_ << " m/s, peak |omega| " << peak_w_ << " rad/s, " << commands_ << " commands" << std::endl;
+    EXPECT_EQ(collisions_, 0u);
+    EXPECT_GT(min_distance_seen_, min_distance_);
+    EXPECT_EQ(limit_violations_, 0);
+    EXPECT_GT(commands_, 0);
+  }
+
+  ros::NodeHandle nh_;
+  Design design_;
+  std::string check_, kill_robot_;
+  double duration_ = 0.0, settle_time_ = 0.0, tolerance_ = 0.05, min_distance_ = 0.0;
+  double stale_at_ = 20.0, stale_for_ = 2.0, kill_at_ = 20.0;
+  std::vector<ros::Subscriber> subs_;
+  ros::Publisher relay_pub_;
+  std::mutex mutex_;
+  std::vector<Pose2D> poses_;
+  std::vector<bool> have_pose_;
+  std::vector<geometry_msgs::Twist> last_cmd_;
+  std::vector<double> last_cmd_time_, first_zero_after_cut_;
+  std::vector<Window> windows_;
+  uint32_t last_event_id_ = 0, collisions_ = 0;
+  double min_distance_seen_ = std::numeric_limits<double>::infinity();
+  double peak_v_ = 0.0, peak_w_ = 0.0, last_error_ = 0.0;
+  int commands_ = 0, limit_violations_ = 0;
+  double cut_start_ = -1.0, resumed_at_ = -1.0, killed_at_ = -1.0, kill_reported_after_ = -1.0;
+  bool stale_reported_ = false, moving_after_resume_ = false;
+};
+
+TEST_F(FormationChecker, Run)
+{
+  double until = duration_;
+  if (check_ == "kill")
+  {
+    ASSERT_TRUE(runUntil(kill_at_)) << "the simulated clock stopped";
+    const std::string node = "/" + kill_robot_ + "/observer_controller";
+    ASSERT_TRUE(killNode(node)) << "could not kill " << node;
+    std::lock_guard<std::mutex> lock(mutex_);
+    killed_at_ = ros::Time::now().toSec();
+    until = std::max(duration_, killed_at_ + 5.0);
+  }
+  ASSERT_TRUE(runUntil(until)) << "the simulated clock stopped";
+  checkFormation();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (check_ == "stale")
+  {
+    std::cout << "stale broadcast from t = " << cut_start_ << " s for " << stale_for_ << " s: commands zero after";
+    for (std::size_t i = 0; i < first_zero_after_cut_.size(); ++i)
+    {
+      std::cout << " " << design_.robots[i] << " " << first_zero_after_cut_[i] << " s";
+      EXPECT_GE(first_zero_after_cut_[i], 0.0) << design_.robots[i] << " never stopped";
+      EXPECT_LT(first_zero_after_cut_[i], 0.5) << design_.robots[i];
+    }
+    std::cout << "; resumed at t = " << resumed_at_ << " s" << std::endl;
+    EXPECT_TRUE(stale_reported_) << "no diagnostics said the broadcast was stale";
+    EXPECT_TRUE(moving_after_resume_) << "the robots did not resume";
+  }
+  if (check_ == "kill")
+  {
+    std::cout << "killed " << kill_robot_ << "'s controller at t = " << killed_at_ << " s: reported after "
+              << kill_reported_after_ << " s" << std::endl;
+    EXPECT_GE(kill_reported_after_, 0.0) << "the broadcaster never reported the silent controller";
+    EXPECT_LT(kill_reported_after_, 3.0);
+    // The others were halted: their latest commands are zero.
+    for (std::size_t i = 0; i < last_cmd_.size(); ++i)
+    {
+      if (design_.robots[i] == kill_robot_)
+      {
+        continue;
+      }
+      EXPECT_EQ(last_cmd_[i].linear.x, 0.0) << design_.robots[i];
+      EXPECT_EQ(last_cmd_[i].angular.z, 0.0) << design_.robots[i];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace formation_control
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "formation_checker");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
