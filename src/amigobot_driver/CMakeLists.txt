@@ -64,7 +64,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_options(test_amigobot_codec PRIVATE ${AMIGOBOT_WARNINGS})
   target_link_libraries(test_amigobot_codec ${PROJECT_NAME}_core)
 
-  catkin_add_gtest(test_amigobot_link test/gtest_main.cpp test/test_link.cpp TIMEOUT 120)
+  catkin_add_gtest(test_amigobot_link test/gtest_main.cpp test/test_link.cpp)
   target_compile_options(test_amigobot_link PRIVATE ${AMIGOBOT_WARNINGS})
   target_link_libraries(test_amigobot_link ${PROJECT_NAME}_core)
 
@@ -109,7 +109,7 @@ if(CATKIN_ENABLE_TESTING)
   else()
     message(STATUS "${PROJECT_NAME}: no clang++; skipping the fuzz target")
   endif()
-  catkin_add_gtest(test_fuzz_parser test/gtest_main.cpp test/test_fuzz_parser.cpp TIMEOUT 60)
+  catkin_add_gtest(test_fuzz_parser test/gtest_main.cpp test/test_fuzz_parser.cpp)
   target_compile_options(test_fuzz_parser PRIVATE ${AMIGOBOT_WARNINGS})
   target_compile_definitions(test_fuzz_parser PRIVATE AMIGOBOT_FUZZER_BINARY="${AMIGOBOT_FUZZER}"
                                                       AMIGOBOT_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz_corpus")
