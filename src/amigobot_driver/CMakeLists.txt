@@ -74,6 +74,12 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_options(test_driver_emulator PRIVATE ${AMIGOBOT_WARNINGS})
   target_link_libraries(test_driver_emulator ${PROJECT_NAME}_core ${catkin_LIBRARIES})
   add_dependencies(test_driver_emulator ${PROJECT_NAME}_node)
+  # The nodelet form of the same class.
+  add_rostest_gtest(test_driver_nodelet test/rostest/driver_nodelet.test test/gtest_main_ros.cpp
+    test/rostest/test_driver_nodelet.cpp)
+  target_compile_options(test_driver_nodelet PRIVATE ${AMIGOBOT_WARNINGS})
+  target_link_libraries(test_driver_nodelet ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+  add_dependencies(test_driver_nodelet ${PROJECT_NAME}_ros)
   # Bad parameters: the node refuses to start and never opens the port.
   add_rostest_gtest(test_driver_bad_params test/rostest/driver_bad_params.test test/gtest_main_ros.cpp
     test/rostest/test_driver_bad_params.cpp)
