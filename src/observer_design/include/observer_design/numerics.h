@@ -23,10 +23,18 @@ using ComplexVector = Eigen::VectorXcd;
 constexpr double DEFAULT_RANK_TOLERANCE = 1e-9;
 
 /// Numerical rank from a rank-revealing decomposition (SVD or COD), relative tolerance.
+/// Returns -1 for a matrix with NaN or Inf entries.
 int numericalRank(const Matrix& m, double relative_tolerance = DEFAULT_RANK_TOLERANCE);
 
 /// Rank of the controllability matrix computed by an orthogonal staircase (never by powers of A).
+/// Returns -1 for non-finite or inconsistently sized input.
 int controllabilityRank(const Matrix& a, const Matrix& b, double relative_tolerance = DEFAULT_RANK_TOLERANCE);
+
+/// Relative residual tolerance below which an observer counts as exact (see residualsAreExact).
+constexpr double DEFAULT_EXACT_TOLERANCE = 1e-9;
+
+/// Moore-Penrose pseudo-inverse by SVD; singular values <= tol * sigma_max are treated as zero.
+Matrix pseudoInverse(const Matrix& m, double relative_tolerance = DEFAULT_RANK_TOLERANCE);
 
 struct FeedbackResult
 {
@@ -44,11 +52,37 @@ FeedbackResult solveLqr(const Matrix& a, const Matrix& b, const Matrix& q, const
 FeedbackResult placePoles(const Matrix& a, const Matrix& b, const ComplexVector& poles);
 
 /// Invariant zeros of the (square or not) system (A, B, C, 0), via SLICOT AB08ND. Infinite zeros are dropped.
+/// Returns an empty vector for invalid input (use computeInvariantZeros for the reason).
 ComplexVector invariantZeros(const Matrix& a, const Matrix& b, const Matrix& c);
+
+struct ZerosResult
+{
+  bool ok = false;
+  std::string message;  ///< why it failed
+  ComplexVector zeros;  ///< finite invariant zeros, sorted by real part, then imaginary part
+  int normal_rank = 0;  ///< normal rank of the transfer matrix C (sI - A)^-1 B
+};
+
+/// invariantZeros with input validation and a reason on failure.
+ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c);
 
 /// Decentralised fixed modes of (A, {B_i}, {C_i}) among the eigenvalues of A.
 /// N <= 12: Anderson-Clements rank test over all partitions; beyond: random block-diagonal output feedback.
+/// Each distinct fixed eigenvalue is listed once (conjugates both); empty for invalid input.
 ComplexVector decentralizedFixedModes(const Matrix& a, const std::vector<Matrix>& b, const std::vector<Matrix>& c);
+
+struct FixedModesResult
+{
+  bool ok = false;
+  std::string message;        ///< method used, or why it failed
+  ComplexVector fixed_modes;  ///< as decentralizedFixedModes
+};
+
+/// decentralizedFixedModes with input validation and a reason on failure. `max_rank_test_stations` selects
+/// the exhaustive rank test up to that many stations (2^N partitions); `seed` drives the random gains beyond.
+FixedModesResult computeDecentralizedFixedModes(const Matrix& a, const std::vector<Matrix>& b,
+                                                const std::vector<Matrix>& c, int max_rank_test_stations = 12,
+                                                unsigned seed = 1);
 
 /// One robot's functional observer; order 0 is valid (then E, L, G, K are empty and u_i = W y_i).
 struct FunctionalObserver
@@ -67,14 +101,23 @@ struct ObserverResiduals
 /// What robot i's observer is designed against.
 struct RobotProblem
 {
-  Matrix A;      ///< n x n
-  Matrix B_own;  ///< n x m_i, robot i's inputs
-  Matrix B_rest; ///< n x (m - m_i), every other robot's inputs
-  Matrix C;      ///< r_i x n
-  Matrix F_i;    ///< m_i x n, robot i's rows of F
+  Matrix A;       ///< n x n
+  Matrix B_own;   ///< n x m_i, robot i's inputs
+  Matrix B_rest;  ///< n x (m - m_i), every other robot's inputs
+  Matrix C;       ///< r_i x n
+  Matrix F_i;     ///< m_i x n, robot i's rows of F
 };
 
+/// Frobenius norms of (20)-(22). All three are +inf when the observer's sizes do not fit the problem.
 ObserverResiduals observerResiduals(const RobotProblem& problem, const FunctionalObserver& observer);
+
+/// Empty if the problem is well formed (consistent sizes, finite entries), else the reason.
+std::string validateRobotProblem(const RobotProblem& problem);
+
+/// True when every residual is at most relative_tolerance times (1 + the size of the terms it compares), e.g.
+/// ||F_i - K L - W C|| <= tol (1 + ||F_i|| + ||K|| ||L|| + ||W|| ||C||).
+bool residualsAreExact(const RobotProblem& problem, const FunctionalObserver& observer,
+                       const ObserverResiduals& residuals, double relative_tolerance = DEFAULT_EXACT_TOLERANCE);
 
 struct ObserverResult
 {
@@ -91,6 +134,15 @@ struct ObserverResult
 ObserverResult synthesizePolewise(const RobotProblem& problem, const std::vector<std::complex<double>>& extra_poles,
                                   double relative_tolerance = DEFAULT_RANK_TOLERANCE);
 
+/// synthesizePolewise for every robot of one plant at once, sharing the decompositions common to all robots
+/// (the SVD of the full B = [B_1 .. B_N]); much faster for large N, same results. `f` is the global feedback
+/// (sum m_i rows in robot order, u = F x); b[i] and c[i] are robot i's input and output matrices.
+/// Invalid input gives one failed result per robot (or a single one if even the robot count is unusable).
+std::vector<ObserverResult> synthesizePolewiseAll(const Matrix& a, const std::vector<Matrix>& b,
+                                                  const std::vector<Matrix>& c, const Matrix& f,
+                                                  const std::vector<std::complex<double>>& extra_poles,
+                                                  double relative_tolerance = DEFAULT_RANK_TOLERANCE);
+
 /// The paper's linear system (23) with E and K fixed (Kronecker form, section 4.1). Exact or fails.
 ObserverResult synthesizeKronecker(const RobotProblem& problem, const Matrix& e, const Matrix& k,
                                    double relative_tolerance = DEFAULT_RANK_TOLERANCE);
@@ -101,9 +153,11 @@ ObserverResult synthesizeApproximate(const RobotProblem& problem, const Matrix& 
 
 struct ClosedLoop
 {
-  Matrix M;                  ///< plant + all observers, (n + sum p_i) square
+  Matrix M;                   ///< plant + all observers, (n + sum p_i) square
   ComplexVector eigenvalues;  ///< sorted by real part, then imaginary part
   double spectral_abscissa = 0.0;
+  bool ok = false;      ///< false for inconsistent sizes or non-finite input (then M is empty)
+  std::string message;  ///< why it failed
 };
 
 /// Full closed loop of the plant and every robot's observer (section 4.4).
@@ -113,8 +167,12 @@ ClosedLoop closedLoop(const Matrix& a, const std::vector<Matrix>& b, const std::
 /// Largest distance of an optimal one-to-one matching between two spectra (same size); +inf if sizes differ.
 double spectrumDistance(const ComplexVector& x, const ComplexVector& y);
 
-/// Eigenvalues of a real square matrix, sorted by real part, then imaginary part.
+/// Eigenvalues of a real square matrix, sorted by real part, then imaginary part. Empty if not square or
+/// not finite.
 ComplexVector sortedEigenvalues(const Matrix& m);
+
+/// Sorts a spectrum by real part, then imaginary part (the order used throughout).
+ComplexVector sortedSpectrum(const ComplexVector& values);
 
 }  // namespace observer_design
 

@@ -1,0 +1,472 @@
+// LQR (SB02OD), pole placement (SB01BD) and invariant zeros (AB08ND) through SLICOT's Fortran interface.
+// All arrays are column-major (Eigen's default). Every argument is checked here first, because an illegal
+// value makes SLICOT call XERBLA, which stops the whole process.
+#include "numerics_internal.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <random>
+
+extern "C"
+{
+  // gfortran passes CHARACTER lengths as trailing hidden size_t arguments; they are supplied (= 1) for safety.
+  void sb02od_(const char* dico, const char* jobb, const char* fact, const char* uplo, const char* jobl,
+               const char* sort, const int* n, const int* m, const int* p, const double* a, const int* lda,
+               const double* b, const int* ldb, const double* q, const int* ldq, const double* r, const int* ldr,
+               const double* l, const int* ldl, double* rcond, double* x, const int* ldx, double* alfar, double* alfai,
+               double* beta, double* s, const int* lds, double* t, const int* ldt, double* u, const int* ldu,
+               const double* tol, int* iwork, double* dwork, const int* ldwork, int* bwork, int* info, std::size_t,
+               std::size_t, std::size_t, std::size_t, std::size_t, std::size_t);
+  void sb01bd_(const char* dico, const int* n, const int* m, const int* np, const double* alpha, double* a,
+               const int* lda, double* b, const int* ldb, double* wr, double* wi, int* nfp, int* nap, int* nup,
+               double* f, const int* ldf, double* z, const int* ldz, const double* tol, double* dwork,
+               const int* ldwork, int* iwarn, int* info, std::size_t);
+  void ab08nd_(const char* equil, const int* n, const int* m, const int* p, const double* a, const int* lda,
+               const double* b, const int* ldb, const double* c, const int* ldc, const double* d, const int* ldd,
+               int* nu, int* rank, int* dinfz, int* nkror, int* nkrol, int* infz, int* kronr, int* kronl, double* af,
+               const int* ldaf, double* bf, const int* ldbf, const double* tol, int* iwork, double* dwork,
+               const int* ldwork, int* info, std::size_t);
+}
+
+namespace observer_design
+{
+namespace
+{
+using internal::formatComplex;
+
+std::string sizeText(const Matrix& m)
+{
+  return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
+}
+
+/// Copy into a Fortran array of at least one element (SLICOT reads LD >= 1 even for empty matrices).
+std::vector<double> fortranArray(const Matrix& m, int leading_dimension, int columns)
+{
+  std::vector<double> out(static_cast<size_t>(std::max(1, leading_dimension * std::max(columns, 1))), 0.0);
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+  {
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+    {
+      out[static_cast<size_t>(i + j * leading_dimension)] = m(i, j);
+    }
+  }
+  return out;
+}
+
+Matrix fromFortran(const std::vector<double>& data, int leading_dimension, int rows, int columns)
+{
+  Matrix out(rows, columns);
+  for (int j = 0; j < columns; ++j)
+  {
+    for (int i = 0; i < rows; ++i)
+    {
+      out(i, j) = data[static_cast<size_t>(i + j * leading_dimension)];
+    }
+  }
+  return out;
+}
+
+double maxRealPart(const ComplexVector& values)
+{
+  double out = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < values.size(); ++k)
+  {
+    out = std::max(out, values(k).real());
+  }
+  return out;
+}
+
+std::string feedbackInputError(const Matrix& a, const Matrix& b)
+{
+  if (a.rows() == 0 || a.rows() != a.cols())
+  {
+    return "A must be square and non-empty, got " + sizeText(a);
+  }
+  if (b.rows() != a.rows() || b.cols() == 0)
+  {
+    return "B must have " + std::to_string(a.rows()) + " rows and at least one column, got " + sizeText(b);
+  }
+  if (!a.allFinite() || !b.allFinite())
+  {
+    return "A or B contains NaN or Inf";
+  }
+  return "";
+}
+}  // namespace
+
+FeedbackResult solveLqr(const Matrix& a, const Matrix& b, const Matrix& q, const Matrix& r)
+{
+  FeedbackResult result;
+  result.message = feedbackInputError(a, b);
+  const int n = static_cast<int>(a.rows());
+  const int m = static_cast<int>(b.cols());
+  if (result.message.empty() && (q.rows() != n || q.cols() != n || r.rows() != m || r.cols() != m))
+  {
+    result.message = "Q must be " + std::to_string(n) + "x" + std::to_string(n) + " and R " + std::to_string(m) + "x" +
+                     std::to_string(m) + ", got " + sizeText(q) + " and " + sizeText(r);
+  }
+  if (result.message.empty() && (!q.allFinite() || !r.allFinite()))
+  {
+    result.message = "Q or R contains NaN or Inf";
+  }
+  if (!result.message.empty())
+  {
+    result.message = "LQR: " + result.message;
+    return result;
+  }
+  if ((q - q.transpose()).norm() > 1e-9 * (1.0 + q.norm()) || (r - r.transpose()).norm() > 1e-9 * (1.0 + r.norm()))
+  {
+    result.message = "LQR: Q and R must be symmetric";
+    return result;
+  }
+  const Matrix q_sym = 0.5 * (q + q.transpose());
+  const Matrix r_sym = 0.5 * (r + r.transpose());
+  Eigen::SelfAdjointEigenSolver<Matrix> q_eigen(q_sym, Eigen::EigenvaluesOnly);
+  if (q_eigen.eigenvalues().minCoeff() < -1e-9 * (1.0 + q_sym.norm()))
+  {
+    result.message = "LQR: Q must be positive semidefinite (smallest eigenvalue " +
+                     std::to_string(q_eigen.eigenvalues().minCoeff()) + ")";
+    return result;
+  }
+  Eigen::SelfAdjointEigenSolver<Matrix> r_eigen(r_sym, Eigen::EigenvaluesOnly);
+  if (!(r_eigen.eigenvalues().minCoeff() > 1e-12 * r_eigen.eigenvalues().cwiseAbs().maxCoeff()))
+  {
+    result.message = "LQR: R must be positive definite (smallest eigenvalue " +
+                     std::to_string(r_eigen.eigenvalues().minCoeff()) + ")";
+    return result;
+  }
+
+  const int two_n = 2 * n;
+  const int lda = n, ldb = n, ldq = n, ldr = m, ldl = 1, ldx = n, lds = two_n + m, ldt = two_n + m, ldu = two_n;
+  const int p = 0;
+  std::vector<double> a_f = fortranArray(a, lda, n), b_f = fortranArray(b, ldb, m);
+  std::vector<double> q_f = fortranArray(q_sym, ldq, n), r_f = fortranArray(r_sym, ldr, m);
+  std::vector<double> l_f(1, 0.0), x_f(static_cast<size_t>(ldx * n), 0.0);
+  std::vector<double> alfar(static_cast<size_t>(two_n)), alfai(static_cast<size_t>(two_n)),
+      beta(static_cast<size_t>(two_n));
+  std::vector<double> s_f(static_cast<size_t>(lds * (two_n + m))), t_f(static_cast<size_t>(ldt * two_n)),
+      u_f(static_cast<size_t>(ldu * two_n));
+  const int minimum_work = std::max({7 * (two_n + 1) + 16, 16 * n, two_n + m, 3 * m});
+  const int ldwork = std::max(minimum_work, 64 * (two_n + m));  // generous: blocked QZ is faster
+  std::vector<double> dwork(static_cast<size_t>(ldwork));
+  std::vector<int> iwork(static_cast<size_t>(std::max({1, m, two_n}))), bwork(static_cast<size_t>(two_n));
+  const double tol = 0.0;  // SLICOT default (machine epsilon) for the singularity test of the pencil
+  double rcond = 0.0;
+  int info = 0;
+  sb02od_("C", "B", "N", "U", "Z", "S", &n, &m, &p, a_f.data(), &lda, b_f.data(), &ldb, q_f.data(), &ldq, r_f.data(),
+          &ldr, l_f.data(), &ldl, &rcond, x_f.data(), &ldx, alfar.data(), alfai.data(), beta.data(), s_f.data(), &lds,
+          t_f.data(), &ldt, u_f.data(), &ldu, &tol, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1,
+          1, 1, 1);
+  if (info != 0)
+  {
+    static const char* const reasons[] = {"",
+                                          "the extended Hamiltonian pencil is singular",
+                                          "the QZ algorithm failed",
+                                          "reordering of the generalized eigenvalues failed",
+                                          "rounding changed the stable/unstable split of complex eigenvalues",
+                                          "the stable deflating subspace does not have dimension n: (A, B) is "
+                                          "probably not stabilisable or (Q, A) has an unobservable mode on the "
+                                          "imaginary axis",
+                                          "the solution matrix could not be formed (singular U11)"};
+    result.message = "LQR: SLICOT SB02OD failed (INFO = " + std::to_string(info) +
+                     "): " + (info > 0 && info <= 6 ? reasons[info] : "illegal argument");
+    return result;
+  }
+  Matrix x = fromFortran(x_f, ldx, n, n);
+  x = 0.5 * (x + x.transpose());
+  Eigen::LLT<Matrix> r_llt(r_sym);
+  result.F = -r_llt.solve(b.transpose() * x);
+  result.P = x;
+  if (!result.F.allFinite())
+  {
+    result.message = "LQR: the Riccati solution is not finite";
+    return result;
+  }
+  const Matrix residual = a.transpose() * x + x * a - x * b * r_llt.solve(b.transpose() * x) + q_sym;
+  const double residual_scale = 1.0 + q_sym.norm() + 2.0 * a.norm() * x.norm() + (x * b).squaredNorm() / r.norm();
+  const double relative_residual = residual.norm() / residual_scale;
+  const double abscissa = maxRealPart(sortedEigenvalues(a + b * result.F));
+  std::ostringstream note;
+  note << "LQR via SLICOT SB02OD: relative Riccati residual " << relative_residual << ", rcond " << rcond
+       << ", max Re eig(A+BF) " << abscissa;
+  if (!(abscissa < 0.0))
+  {
+    result.message =
+        "LQR: the closed loop A+BF is not stable (max Re " + std::to_string(abscissa) + "); is (A, B) stabilisable?";
+    return result;
+  }
+  if (!(relative_residual < 1e-8))
+  {
+    result.message = "LQR: inaccurate Riccati solution (" + note.str() + ")";
+    return result;
+  }
+  result.ok = true;
+  result.message = note.str();
+  return result;
+}
+
+namespace
+{
+struct PlacementAttempt
+{
+  bool assigned = false;
+  std::string message;
+  Matrix f;  ///< rho x n, for the compressed input
+  int warnings = 0;
+  int uncontrollable = 0;
+};
+
+/// One SB01BD call on (A, B~) with B~ of full column rank.
+PlacementAttempt placeOnce(const Matrix& a, const Matrix& b_compressed, std::vector<double> wr, std::vector<double> wi)
+{
+  PlacementAttempt out;
+  const int n = static_cast<int>(a.rows()), rho = static_cast<int>(b_compressed.cols());
+  const int lda = n, ldb = n, ldf = rho, ldz = n, np = n;
+  std::vector<double> a_f = fortranArray(a, lda, n), b_f = fortranArray(b_compressed, ldb, rho);
+  std::vector<double> f_f(static_cast<size_t>(ldf * n), 0.0), z_f(static_cast<size_t>(ldz * n), 0.0);
+  const int ldwork = std::max({1, 5 * rho, 5 * n, 2 * n + 4 * rho}) + 64 * n;
+  std::vector<double> dwork(static_cast<size_t>(ldwork));
+  // Alpha below every eigenvalue's real part: all of A's eigenvalues are reassigned.
+  const double alpha = -std::numeric_limits<double>::max();
+  const double tol = 0.0;
+  int nfp = 0, nap = 0, nup = 0, iwarn = 0, info = 0;
+  sb01bd_("C", &n, &rho, &np, &alpha, a_f.data(), &lda, b_f.data(), &ldb, wr.data(), wi.data(), &nfp, &nap, &nup,
+          f_f.data(), &ldf, z_f.data(), &ldz, &tol, dwork.data(), &ldwork, &iwarn, &info, 1);
+  out.uncontrollable = nup;
+  out.warnings = iwarn;
+  if (info != 0 || nup > 0 || nap != n)
+  {
+    std::ostringstream text;
+    text << "SLICOT SB01BD assigned " << nap << " of " << n << " poles (INFO = " << info << ")";
+    if (nup > 0)
+    {
+      text << "; " << nup << " uncontrollable eigenvalue(s) of (A, B) cannot be moved";
+    }
+    if (info == 4)
+    {
+      text << "; a complex pair cannot be placed on the last real eigenvalue";
+    }
+    out.message = text.str();
+    return out;
+  }
+  out.assigned = true;
+  out.f = fromFortran(f_f, ldf, rho, n);
+  return out;
+}
+}  // namespace
+
+FeedbackResult placePoles(const Matrix& a, const Matrix& b, const ComplexVector& poles)
+{
+  FeedbackResult result;
+  result.message = feedbackInputError(a, b);
+  const int n = static_cast<int>(a.rows());
+  if (result.message.empty() && poles.size() != n)
+  {
+    result.message = std::to_string(poles.size()) + " poles given for a state of dimension " + std::to_string(n);
+  }
+  if (result.message.empty() && !poles.allFinite())
+  {
+    result.message = "the poles contain NaN or Inf";
+  }
+  // Pair the poles: SB01BD wants each complex pair consecutive, real ones alone.
+  std::vector<double> wr, wi;
+  if (result.message.empty())
+  {
+    std::vector<bool> used(static_cast<size_t>(n), false);
+    for (int k = 0; k < n; ++k)
+    {
+      if (used[k])
+      {
+        continue;
+      }
+      const std::complex<double> pole = poles(k);
+      const double pairing_tolerance = 1e-9 * (1.0 + std::abs(pole));
+      used[k] = true;
+      if (std::abs(pole.imag()) <= pairing_tolerance)
+      {
+        wr.push_back(pole.real());
+        wi.push_back(0.0);
+        continue;
+      }
+      int partner = -1;
+      for (int j = 0; j < n && partner < 0; ++j)
+      {
+        if (!used[j] && std::abs(poles(j) - std::conj(pole)) <= pairing_tolerance)
+        {
+          partner = j;
+        }
+      }
+      if (partner < 0)
+      {
+        result.message = "pole " + formatComplex(pole) + " has no complex conjugate in the list";
+        break;
+      }
+      used[partner] = true;
+      wr.push_back(pole.real());
+      wi.push_back(std::abs(pole.imag()));
+      wr.push_back(pole.real());
+      wi.push_back(-std::abs(pole.imag()));
+    }
+  }
+  if (!result.message.empty())
+  {
+    result.message = "pole placement: " + result.message;
+    return result;
+  }
+
+  // Compress the input: B = U1 S1 V1' with rank rho, place on B~ = U1 S1, F = V1 F~ (then B F = B~ F~).
+  Eigen::BDCSVD<Matrix> svd(b, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const int rho = internal::rankFromSingularValues(svd.singularValues(), DEFAULT_RANK_TOLERANCE);
+  if (rho == 0)
+  {
+    result.message = "pole placement: B is zero";
+    return result;
+  }
+  const Matrix b_compressed = svd.matrixU().leftCols(rho) * svd.singularValues().head(rho).asDiagonal();
+
+  // Repeated poles of a defective closed loop are only accurate to about eps^(1/multiplicity).
+  double scale = 1.0 + a.norm();
+  int multiplicity = 1;
+  for (const internal::EigenCluster& cluster : internal::clusterEigenvalues(poles, 1e-9))
+  {
+    multiplicity = std::max(multiplicity, cluster.multiplicity);
+    scale = std::max(scale, 1.0 + std::abs(cluster.value));
+  }
+  const double tolerance = scale * std::max(1e-6, 10.0 * std::pow(1e-13, 1.0 / multiplicity));
+
+  // Varga's Schur method can break down on exactly structured data (e.g. a nilpotent A whose Jordan blocks
+  // round to tiny complex pairs; seen on the 3-robot chain with gains ~1e16). A random orthogonal change of
+  // coordinates x = Q x' removes the exact structure without changing the problem, so retry with a few.
+  std::mt19937 generator(12345);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  constexpr int attempts = 4;
+  std::string last_failure;
+  for (int attempt = 0; attempt < attempts; ++attempt)
+  {
+    Matrix q = Matrix::Identity(n, n);
+    if (attempt > 0)
+    {
+      Matrix random(n, n);
+      for (Eigen::Index k = 0; k < random.size(); ++k)
+      {
+        random.data()[k] = normal(generator);
+      }
+      q = Eigen::HouseholderQR<Matrix>(random).householderQ();
+    }
+    const PlacementAttempt placed = placeOnce(q.transpose() * a * q, q.transpose() * b_compressed, wr, wi);
+    if (!placed.assigned)
+    {
+      last_failure = placed.message;
+      if (placed.uncontrollable > 0)
+      {
+        break;  // structural, another basis will not help
+      }
+      continue;
+    }
+    const Matrix f = svd.matrixV().leftCols(rho) * placed.f * q.transpose();
+    const double distance = spectrumDistance(sortedEigenvalues(a + b * f), poles);
+    std::ostringstream note;
+    note << "pole placement via SLICOT SB01BD";
+    if (rho < b.cols())
+    {
+      note << " (B compressed from " << b.cols() << " columns to rank " << rho << ")";
+    }
+    if (attempt > 0)
+    {
+      note << " after " << attempt << " orthogonal change(s) of coordinates";
+    }
+    note << ": placement error " << distance;
+    if (placed.warnings > 0)
+    {
+      note << ", " << placed.warnings << " step(s) with a large gain (||F|| > 100 ||A|| / ||B||)";
+    }
+    if (distance <= tolerance)
+    {
+      result.ok = true;
+      result.F = f;
+      result.message = note.str();
+      return result;
+    }
+    last_failure = note.str() + " exceeds " + std::to_string(tolerance);
+  }
+  result.message = "pole placement failed: " + last_failure;
+  return result;
+}
+
+ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
+{
+  ZerosResult result;
+  if (a.rows() != a.cols() || b.rows() != a.rows() || c.cols() != a.rows())
+  {
+    result.message =
+        "invariant zeros: inconsistent sizes A " + sizeText(a) + ", B " + sizeText(b) + ", C " + sizeText(c);
+    return result;
+  }
+  if (!a.allFinite() || !b.allFinite() || !c.allFinite())
+  {
+    result.message = "invariant zeros: A, B or C contains NaN or Inf";
+    return result;
+  }
+  const int n = static_cast<int>(a.rows()), m = static_cast<int>(b.cols()), p = static_cast<int>(c.rows());
+  result.ok = true;
+  if (n == 0)
+  {
+    return result;
+  }
+  const int s = std::max(m, p);
+  const int lda = n, ldb = n, ldc = std::max(1, p), ldd = std::max(1, p);
+  const int ldaf = n + s, ldbf = n + p;
+  std::vector<double> a_f = fortranArray(a, lda, n), b_f = fortranArray(b, ldb, m), c_f = fortranArray(c, ldc, n);
+  std::vector<double> d_f(static_cast<size_t>(ldd * std::max(1, m)), 0.0);
+  std::vector<double> af(static_cast<size_t>(ldaf * (n + s))), bf(static_cast<size_t>(ldbf * (n + m)));
+  std::vector<int> infz(static_cast<size_t>(n + 1)), kronr(static_cast<size_t>(std::max(n, m) + 1)),
+      kronl(static_cast<size_t>(std::max(n, p) + 1)), iwork(static_cast<size_t>(s + 1));
+  const int ldwork = std::max(s + 1, n) + std::max(3 * (s + 1), n + s) + 64 * (n + s);
+  std::vector<double> dwork(static_cast<size_t>(ldwork));
+  const double tol = 0.0;  // SLICOT default, sqrt((n+p)(n+m)) * eps
+  int nu = 0, rank = 0, dinfz = 0, nkror = 0, nkrol = 0, info = 0;
+  ab08nd_("N", &n, &m, &p, a_f.data(), &lda, b_f.data(), &ldb, c_f.data(), &ldc, d_f.data(), &ldd, &nu, &rank, &dinfz,
+          &nkror, &nkrol, infz.data(), kronr.data(), kronl.data(), af.data(), &ldaf, bf.data(), &ldbf, &tol,
+          iwork.data(), dwork.data(), &ldwork, &info, 1);
+  if (info != 0)
+  {
+    result.ok = false;
+    result.message = "invariant zeros: SLICOT AB08ND failed (INFO = " + std::to_string(info) + ")";
+    return result;
+  }
+  result.normal_rank = rank;
+  if (nu == 0)
+  {
+    return result;
+  }
+  const Matrix a_reduced = fromFortran(af, ldaf, nu, nu);
+  const Matrix b_reduced = fromFortran(bf, ldbf, nu, nu);
+  Eigen::GeneralizedEigenSolver<Matrix> pencil(a_reduced, b_reduced, false);
+  const ComplexVector alphas = pencil.alphas();
+  const Vector betas = pencil.betas();
+  const double infinite_threshold = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + b_reduced.norm());
+  std::vector<std::complex<double>> zeros;
+  for (Eigen::Index k = 0; k < alphas.size(); ++k)
+  {
+    if (std::abs(betas(k)) > infinite_threshold)
+    {
+      zeros.push_back(alphas(k) / betas(k));
+    }
+  }
+  ComplexVector z(static_cast<Eigen::Index>(zeros.size()));
+  for (size_t k = 0; k < zeros.size(); ++k)
+  {
+    z(static_cast<Eigen::Index>(k)) = zeros[k];
+  }
+  result.zeros = sortedSpectrum(z);
+  return result;
+}
+
+ComplexVector invariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
+{
+  return computeInvariantZeros(a, b, c).zeros;
+}
+
+}  // namespace observer_design
