@@ -4,12 +4,12 @@
 #   2. broadcast-to-cmd_vel latency inside one nodelet manager, N = 5 (turn5) and N = 20 (a generated line);
 #   3. real-time factor of the whole simulated system (sim flat out, broadcaster, N controllers) for N = 5 and 20.
 # Needs the workspace built (observer_design, amigobot_sim, formation_control) and its devel/setup.bash sourced.
-#   src/formation_control/bench/bench_system.sh [seconds per RTF run, default 20]
+#   src/formation_control/bench/bench_system.sh [seconds per RTF run, default 10]
 set -uo pipefail
 export PATH=/usr/bin:/bin:$PATH
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../../.." && pwd)"
-seconds=${1:-20}
+seconds=${1:-10}
 out=/tmp/formation_bench
 mkdir -p "$out"
 export ROS_HOME=${ROS_HOME:-$out/ros_home}
@@ -51,15 +51,18 @@ for spec in "$repo/scenarios/turn5.yaml" "$out/line20.yaml"; do
   roslaunch formation_control latency.launch design:="$out/$name.design.yaml" 2>&1 | grep "^latency"
 done
 
-echo "## 3. real-time factor of the simulated system (simulator flat out, rate_factor 0)"
+echo "## 3. real-time factor of the simulated system (rate_factor 0 = simulator flat out; then fixed factors)"
+echo "#    'running' = share of controller steps not stopped by the 0.3 s timeout, i.e. whether the loop keeps up"
 for spec in "$repo/scenarios/turn5.yaml" "$out/line20.yaml"; do
   name=$(basename "$spec" .yaml)
   robots=$(/usr/bin/python3 -c "import yaml,sys; print(' '.join(yaml.safe_load(open(sys.argv[1]))['robots']))" "$spec")
   n=$(echo $robots | wc -w)
-  roslaunch "$repo/launch/sim_formation.launch" spec:="$spec" scenario:="$name" rate_factor:=0 sonar_rate:=0 \
-    design:="$out/$name.design.yaml" > "$out/rtf_$name.log" 2>&1 &
-  launch_pid=$!
-  /usr/bin/python3 "$here/measure_rtf.py" --seconds "$seconds" --label "N=$n" --robots $robots
-  kill -INT $launch_pid; wait $launch_pid 2>/dev/null
+  for factor in ${RATE_FACTORS:-0 50 20 10}; do
+    roslaunch "$repo/launch/sim_formation.launch" spec:="$spec" scenario:="$name" rate_factor:=$factor sonar_rate:=0 \
+      design:="$out/$name.design.yaml" > "$out/rtf_${name}_$factor.log" 2>&1 &
+    launch_pid=$!
+    /usr/bin/python3 "$here/measure_rtf.py" --seconds "$seconds" --label "N=$n,k=$factor" --robots $robots
+    kill -INT $launch_pid; wait $launch_pid 2>/dev/null
+  done
 done
 kill -INT $core_pid; wait $core_pid 2>/dev/null

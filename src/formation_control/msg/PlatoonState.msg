@@ -6,6 +6,9 @@ float64 path_heading             # b [rad] of the active path segment
 geometry_msgs/Point path_point   # a point of the active path line, in the map frame [m]
 string[] robots                  # order of theta_bar (the design's robot order)
 float64[] theta_bar              # per robot, wrap(theta - b) in (-pi, pi] [rad]
+uint32 sequence                  # +1 per broadcast; a gap means wrap information was missed
+float64[] wrap_theta_bar         # per robot, the multiple of 2 pi the wrap added since the previous broadcast [rad]
+float64[] wrap_h                 # the jump of h those wraps caused (H's theta_bar columns times wrap_theta_bar)
 float64[] h                      # the platoon functions h_1..h_k
 uint32 event_id                  # number of schedule events applied so far
 bool event                       # true in the broadcast in which event_id changed

@@ -69,6 +69,10 @@ public:
   /// jump of h and its own heading jump (-heading_change [rad], the same for every robot).
   void applyEventJump(const Vector& h_jump, double heading_change);
 
+  /// Shifts z by L times a known jump of S (size n), e.g. the 2 pi wraps of the headings the broadcast reports,
+  /// so that wrapping theta_bar to (-pi, pi] never shows up as an observer error.
+  void applyStateJump(const Vector& s_jump);
+
   /// Sets the last applied command (e.g. from odometry when (re)starting), the acceleration reference.
   void resetApplied(const VelocityCommand& current) { limiter_.reset(current); }
 

@@ -124,6 +124,15 @@ void ObserverController::applyEventJump(const Vector& h_jump, double heading_cha
   z_.noalias() += gains_.L * s_jump;
 }
 
+void ObserverController::applyStateJump(const Vector& s_jump)
+{
+  if (!initialized_ || gains_.order == 0)
+  {
+    return;
+  }
+  z_.noalias() += gains_.L * s_jump;
+}
+
 CentralizedController::CentralizedController(const Design& design)
   : F_(design.F), nominal_speed_(design.nominal_speed), limiters_(design.robotCount(), VelocityLimiter(design.limits))
 {}

@@ -135,6 +135,11 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   }
   Vector y(1 + function_count_);
   y(0) = wrapAngle(theta - msg->path_heading);
+  if (static_cast<int>(msg->theta_bar.size()) > robot_index_ && std::isfinite(msg->theta_bar[robot_index_]))
+  {
+    // Own heading, on the same 2 pi branch as the broadcast's theta_bar_i, so both wrap together.
+    y(0) = msg->theta_bar[robot_index_] + wrapAngle(y(0) - msg->theta_bar[robot_index_]);
+  }
   for (int j = 0; j < function_count_; ++j)
   {
     y(1 + j) = msg->h[j];
@@ -148,6 +153,29 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
       return;  // a repeated or reordered broadcast: nothing new to integrate
     }
     dt = std::min(since, 2.0 * period_);
+    const int robot_count = static_cast<int>(msg->theta_bar.size());
+    if (msg->sequence != last_sequence_ + 1)
+    {
+      controller_->reset();  // missed broadcasts: wraps or events may be unknown, re-initialise from y
+    }
+    else if (static_cast<int>(msg->wrap_theta_bar.size()) == robot_count &&
+             static_cast<int>(msg->wrap_h.size()) == function_count_ && allFinite(msg->wrap_h) &&
+             allFinite(msg->wrap_theta_bar))
+    {
+      Vector jump(robot_count + function_count_);
+      for (int j = 0; j < robot_count; ++j)
+      {
+        jump(j) = msg->wrap_theta_bar[j];
+      }
+      for (int j = 0; j < function_count_; ++j)
+      {
+        jump(robot_count + j) = msg->wrap_h[j];
+      }
+      if (jump.cwiseAbs().maxCoeff() > 0.0)
+      {
+        controller_->applyStateJump(jump);
+      }
+    }
     if (msg->event_id == last_event_id_ + 1 && static_cast<int>(msg->event_jump_h.size()) == function_count_)
     {
       controller_->applyEventJump(Vector::Map(msg->event_jump_h.data(), function_count_), msg->event_heading_change);
@@ -164,6 +192,7 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     ROS_INFO_STREAM("observer_controller " << robot_ << ": running (observer initialised from the broadcast)");
   }
   last_event_id_ = msg->event_id;
+  last_sequence_ = msg->sequence;
   last_broadcast_stamp_ = msg->header.stamp;
   running_ = true;
   status_ = "running";

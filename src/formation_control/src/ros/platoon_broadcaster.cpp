@@ -212,6 +212,23 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
                                                   << state_.segment.point_y << ")");
   }
   const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(state_.shape), state_.segment, poses);
+  // Wraps of theta_bar to (-pi, pi] since the previous broadcast (net of an event's heading change): reported so
+  // the observers can shift their state instead of seeing a 2 pi step as an error.
+  const int robot_count = design_.robotCount();
+  Vector wraps = Vector::Zero(robot_count);
+  if (static_cast<int>(last_->theta_bar.size()) == robot_count)
+  {
+    const double expected = msg->event ? wrapAngle(-msg->event_heading_change) : 0.0;
+    for (int j = 0; j < robot_count; ++j)
+    {
+      const double change = eval.theta_bar(j) - last_->theta_bar[j] - expected;
+      wraps(j) = change - wrapAngle(change);
+    }
+  }
+  const Vector wrap_h = design_.H.rightCols(robot_count) * wraps;
+  msg->wrap_theta_bar.assign(wraps.data(), wraps.data() + robot_count);
+  msg->wrap_h.assign(wrap_h.data(), wrap_h.data() + wrap_h.size());
+  msg->sequence = last_->sequence + 1;
   msg->header.stamp = now;
   msg->header.frame_id = map_frame_;
   if (msg->event || msg->event_stamp.isZero())

@@ -85,6 +85,7 @@ protected:
       state.h = {h1, -0.1};
       state.event_jump_h = {0.0, 0.0};
       state.event_id = event_id;
+      state.sequence = ++sequence_;
       state.halt = halt;
       state.halt_reason = halt ? "robot2 controller silent" : "";
       platoon_pub_.publish(state);
@@ -119,6 +120,7 @@ protected:
   std::mutex mutex_;
   geometry_msgs::Twist last_cmd_;
   int cmd_count_ = 0;
+  uint32_t sequence_ = 0;
   std::vector<ObserverState> states_;
   diagnostic_msgs::DiagnosticStatus last_diagnostic_;
 };

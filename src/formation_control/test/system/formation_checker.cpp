@@ -18,11 +18,14 @@
 #include <std_msgs/UInt32.h>
 #include <xmlrpcpp/XmlRpcClient.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <iomanip>
 #include <limits>
 #include <mutex>
+#include <sstream>
 
 namespace formation_control
 {
@@ -35,6 +38,7 @@ struct Window  // one schedule event and the time until the next
   double max_error_settled = 0.0;  ///< after start + settle_time
   int settled_samples = 0;
   std::string shape;
+  std::string worst;  ///< where the largest settled error was seen
 };
 
 class FormationChecker : public ::testing::Test
@@ -57,15 +61,20 @@ protected:
     pnh.param("kill_robot", kill_robot_, std::string("robot2"));
     const int n = design_.robotCount();
     poses_.resize(n);
+    histories_.resize(n);
     have_pose_.assign(n, false);
     last_cmd_.resize(n);
     last_cmd_time_.assign(n, -1.0);
     first_zero_after_cut_.assign(n, -1.0);
+    was_running_.assign(n, false);
+    first_running_.assign(n, -1.0);
     for (int i = 0; i < n; ++i)
     {
       const std::string& robot = design_.robots[i];
       subs_.push_back(nh_.subscribe<nav_msgs::Odometry>(
           robot + "/ground_truth", 20, [this, i](const nav_msgs::Odometry::ConstPtr& m) { onPose(i, m); }));
+      subs_.push_back(nh_.subscribe<ObserverState>(robot + "/observer_state", 50,
+                                                   [this, i](const ObserverState::ConstPtr& m) { onState(i, m); }));
       subs_.push_back(nh_.subscribe<geometry_msgs::Twist>(
           robot + "/cmd_vel", 20, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmd(i, m); }));
     }
@@ -84,7 +93,17 @@ protected:
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto& q = m->pose.pose.orientation;
-    poses_[i] = Pose2D{m->pose.pose.position.x, m->pose.pose.position.y, yawOf(q.x, q.y, q.z, q.w)};
+    const double stamp = m->header.stamp.toSec();
+    auto& history = histories_[i];
+    if (!history.empty() && stamp <= history.back().first)
+    {
+      return;
+    }
+    history.emplace_back(stamp, Pose2D{m->pose.pose.position.x, m->pose.pose.position.y, yawOf(q.x, q.y, q.z, q.w)});
+    if (history.size() > 400)
+    {
+      history.pop_front();
+    }
     have_pose_[i] = true;
   }
 
@@ -111,6 +130,26 @@ protected:
     if (resumed_at_ >= 0.0 && now > resumed_at_ + 1.0 && std::abs(m->linear.x) > 0.05)
     {
       moving_after_resume_ = true;
+    }
+  }
+
+  // A controller that stopped on its own (timeout) although nothing was disturbed: the loop did not keep up.
+  void onState(int i, const ObserverState::ConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (m->running)
+    {
+      was_running_[i] = true;
+      if (first_running_[i] < 0.0)
+      {
+        first_running_[i] = m->header.stamp.toSec();
+      }
+    }
+    else if (was_running_[i] && !disturbed(ros::Time::now().toSec() + 0.5))
+    {
+      ++spurious_stops_;
+      was_running_[i] = false;
+      last_spurious_reason_ = m->robot + ": " + m->status;
     }
   }
 
@@ -175,16 +214,59 @@ protected:
       windows_.back().shape = m->shape;
       last_event_id_ = m->event_id;
     }
+    // A common time: the oldest of the robots' latest ground truths, each robot interpolated to it.
+    double common = std::numeric_limits<double>::infinity();
+    for (const auto& history : histories_)
+    {
+      common = std::min(common, history.back().first);
+    }
+    for (std::size_t i = 0; i < histories_.size(); ++i)
+    {
+      const auto& history = histories_[i];
+      auto after = std::lower_bound(history.begin(), history.end(), common,
+                                    [](const std::pair<double, Pose2D>& a, double t) { return a.first < t; });
+      if (after == history.end() || (after == history.begin() && after->first > common))
+      {
+        return;  // not enough history yet
+      }
+      if (after->first == common || after == history.begin())
+      {
+        poses_[i] = after->second;
+        continue;
+      }
+      const auto before = std::prev(after);
+      const double f = (common - before->first) / (after->first - before->first);
+      poses_[i].x = before->second.x + f * (after->second.x - before->second.x);
+      poses_[i].y = before->second.y + f * (after->second.y - before->second.y);
+      poses_[i].theta = before->second.theta + f * wrapAngle(after->second.theta - before->second.theta);
+    }
     const PathSegment segment{m->path_heading, m->path_point.x, m->path_point.y};
     const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(m->shape), segment, poses_);
     const double error = std::max(eval.h.cwiseAbs().maxCoeff(), eval.theta_bar.cwiseAbs().maxCoeff());
     Window& w = windows_.back();
+    if (windows_.size() == 1)
+    {
+      // The first task starts when every controller runs (they start one by one after the broadcaster).
+      double all_running = w.start;
+      for (double t_run : first_running_)
+      {
+        all_running = std::max(all_running, t_run < 0.0 ? t : t_run);
+      }
+      w.start = all_running;
+    }
     if (error >= tolerance_)
     {
       w.last_violation = t;
     }
     if (t >= w.start + settle_time_ && !disturbed(t))
     {
+      if (error > w.max_error_settled)
+      {
+        std::ostringstream where;
+        where << "t = " << t << " s (poses at " << common << " s), h = [" << eval.h.transpose() << "], theta_bar = ["
+              << eval.theta_bar.transpose() << "]";
+        w.worst = where.str();
+      }
       w.max_error_settled = std::max(w.max_error_settled, error);
       ++w.settled_samples;
     }
@@ -260,6 +342,10 @@ protected:
       std::cout << "  event " << k << " at t = " << w.start << " s, shape '" << w.shape << "': below tolerance "
                 << settled_after << " s after the event, max error after settle_time " << w.max_error_settled << " ("
                 << w.settled_samples << " samples)" << std::endl;
+      if (!w.worst.empty())
+      {
+        std::cout << "    worst at " << w.worst << std::endl;
+      }
       const bool last_window = k + 1 == windows_.size();
       if (!last_window || !disturbed(w.start + settle_time_))
       {
@@ -269,6 +355,14 @@ protected:
     }
     std::cout << "  min centre distance " << min_distance_seen_ << " m, collisions " << collisions_ << ", peak |v| "
               << peak_v_ << " m/s, peak |omega| " << peak_w_ << " rad/s, " << commands_ << " commands" << std::endl;
+    std::cout << "  controllers first running at";
+    for (std::size_t i = 0; i < first_running_.size(); ++i)
+    {
+      std::cout << " " << design_.robots[i] << " " << first_running_[i] << " s";
+    }
+    std::cout << std::endl;
+    std::cout << "  controller stops without a disturbance (loop did not keep up): " << spurious_stops_
+              << (spurious_stops_ ? " (last: " + last_spurious_reason_ + ")" : std::string()) << std::endl;
     EXPECT_EQ(collisions_, 0u);
     EXPECT_GT(min_distance_seen_, min_distance_);
     EXPECT_EQ(limit_violations_, 0);
@@ -284,7 +378,13 @@ protected:
   ros::Publisher relay_pub_;
   std::mutex mutex_;
   std::vector<Pose2D> poses_;
-  std::vector<bool> have_pose_;
+  /// Ground truth per robot (stamp [s], pose): the robots' messages do not arrive together, so the checker
+  /// evaluates every robot at one common time by interpolation.
+  std::vector<std::deque<std::pair<double, Pose2D>>> histories_;
+  std::vector<bool> have_pose_, was_running_;
+  int spurious_stops_ = 0;
+  std::vector<double> first_running_;  ///< [s] when each robot's controller first ran
+  std::string last_spurious_reason_;
   std::vector<geometry_msgs::Twist> last_cmd_;
   std::vector<double> last_cmd_time_, first_zero_after_cut_;
   std::vector<Window> windows_;

@@ -51,6 +51,7 @@ private:
   nav_msgs::Odometry::ConstPtr odom_;
   ros::Time last_odom_receipt_, last_broadcast_stamp_, last_status_report_;
   uint32_t last_event_id_ = 0;
+  uint32_t last_sequence_ = 0;
   bool running_ = false;
   bool have_map_offset_ = false;
   double map_offset_yaw_ = 0.0;  ///< yaw of map -> odom [rad]
