@@ -1,13 +1,176 @@
 #!/usr/bin/env bash
-# The main job: install, build, then design the paper's Section 4 example and print the design report.
-# (The simulated formation and the figures in results/ come with formation_control and the figures script.)
+# The main job: install, build, then reproduce the paper's figures in simulation, headless, into results/:
+# the two-robot example of Section 4 (scenarios/paper_section4.yaml) under centralized and decentralized
+# control (Figures 2-7) and the three-robot formation change of Figure 8 (scenarios/switch3.yaml, both modes),
+# each run recorded to a bag, the figures and summary.md made from the bags (scripts/make_figures.py), one
+# offscreen rviz capture per run (scripts/capture_rviz.sh).
+#   bash scripts/main_job.sh [--short] [--results DIR] [--no-build] [--no-rviz]
+#     --short     shortened runs (the test's version): paper 20 s, switch3 decentralized only and shorter
+#     --results   output directory (default: results/)
+#     --no-build  skip install and build; use the workspace in $MAIN_JOB_SETUP (default devel/setup.bash)
+#     --no-rviz   skip the rviz captures
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 cd "$REPO_ROOT"
-bash scripts/install_deps.sh
-build_workspace
-source_workspace
-mkdir -p results
-design_tool="$REPO_ROOT/devel/lib/observer_design/design_formation"
-"$design_tool" scenarios/paper_section4.yaml -o results/paper_section4.design.yaml --report results/paper_section4.report.txt
-cat results/paper_section4.report.txt
+
+short=false
+build=true
+rviz=true
+results="$REPO_ROOT/results"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --short) short=true; shift ;;
+    --results) results="$(realpath -m "$2")"; shift 2 ;;
+    --no-build) build=false; shift ;;
+    --no-rviz) rviz=false; shift ;;
+    *) echo "usage: $0 [--short] [--results DIR] [--no-build] [--no-rviz]" >&2; exit 2 ;;
+  esac
+done
+
+job_start=$(date +%s%N)
+if $build; then
+  bash scripts/install_deps.sh
+  build_workspace
+  source_workspace
+else
+  setup="${MAIN_JOB_SETUP:-$REPO_ROOT/devel/setup.bash}"
+  [ -f "$setup" ] || { echo "main_job: no workspace at $setup (build first, or drop --no-build)" >&2; exit 1; }
+  set +u
+  # shellcheck disable=SC1090
+  source "$setup"
+  set -u
+fi
+
+# The runs: scenario, mode, simulated seconds. The simulator runs at rate_factor times real time, as
+# formation_control's system rostests do (the controllers keep up with 10 on this 2-core machine).
+rate_factor="${MAIN_JOB_RATE_FACTOR:-10}"
+# The simulator's clock runs while the nodes load (the controllers start 4-11 s of sim time in at 10x): each run
+# records this much longer, and the figures judge `duration` seconds from the first controller command.
+start_margin=20
+if $short; then
+  runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70")
+else
+  runs=("paper_section4 centralized 25" "paper_section4 decentralized 25"
+        "switch3 centralized 160" "switch3 decentralized 160")
+fi
+scenarios=()
+for r in "${runs[@]}"; do
+  s="${r%% *}"
+  [[ " ${scenarios[*]} " == *" $s "* ]] || scenarios+=("$s")
+done
+stages=$((1 + ${#runs[@]} + 1))
+$rviz && stages=$((stages + ${#runs[@]}))
+stage=0
+progress() { stage=$((stage + 1)); printf '[%d/%d] %s\n' "$stage" "$stages" "$*"; }
+elapsed() { awk -v a="$1" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) / 1e9 }'; }  # [s] since $1 [ns]
+
+mkdir -p "$results/bags" "$results/designs" "$results/logs"
+rm -f "$results"/fig*.png "$results"/rviz_*.png "$results"/formation_error.png "$results"/summary.md \
+  "$results"/summary.json "$results"/bags/*.bag
+
+progress "designing ${scenarios[*]} (observer_design) ..."
+for s in "${scenarios[@]}"; do
+  rosrun observer_design design_formation "scenarios/$s.yaml" -o "$results/designs/$s.design.yaml" \
+    --report "$results/designs/$s.report.txt" > "$results/logs/design_$s.log" 2>&1 ||
+    { echo "main_job: design of $s failed:" >&2; cat "$results/logs/design_$s.log" >&2; exit 1; }
+done
+
+# Each run on a private master (a free port), so that it never meets another run or a test.
+free_port() { /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])'; }
+# Waits until the recorder subscribes to its topics on the master (60 s at most).
+wait_for_recorder()
+{
+  /usr/bin/python3 - "$1" << 'EOF'
+import os, sys, time
+import rosgraph
+deadline = time.time() + 60.0
+while time.time() < deadline:
+    if not os.path.exists("/proc/" + sys.argv[1]):
+        sys.exit("main_job: the recorder's launch exited")
+    try:
+        _, subscriptions, _ = rosgraph.Master("/main_job").getSystemState()
+        if any(topic == "/platoon/state" and "/main_job_record" in nodes for topic, nodes in subscriptions):
+            sys.exit(0)
+    except Exception:
+        pass
+    time.sleep(0.2)
+sys.exit("main_job: the recorder did not subscribe within 60 s")
+EOF
+}
+launch_pids=()
+stop_launches()
+{
+  for pid in "${launch_pids[@]}"; do kill -INT "$pid" 2> /dev/null || true; done
+  for pid in "${launch_pids[@]}"; do wait "$pid" 2> /dev/null || true; done
+  launch_pids=()
+}
+trap stop_launches EXIT
+run_failed()
+{
+  echo "main_job: run $1 failed: $2 (logs $results/logs/$1.*.log):" >&2
+  tail -n 30 "$results/logs/$1.record.log" "$results/logs/$1.sim.log" >&2 2> /dev/null
+  exit 1
+}
+for r in "${runs[@]}"; do
+  read -r s mode duration <<< "$r"
+  progress "$s $mode: simulating $duration s at ${rate_factor}x ..."
+  t_run=$(date +%s%N)
+  name="${s}_${mode}"
+  bag="$results/bags/$name.bag"
+  robot_topics="$(/usr/bin/python3 -c 'import sys, yaml
+print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["robots"]
+               for t in ("ground_truth", "cmd_vel", "observer_state")))' "$results/designs/$s.design.yaml")"
+  marker_radius=0.18   # AmigoBot-sized footprints in rviz; the paper's example is 30 m wide: draw them 0.8 m
+  [ "$s" = paper_section4 ] && marker_radius=0.8
+  port="$(free_port)"
+  export ROS_MASTER_URI="http://localhost:$port"
+  # The recorder first (it starts the master), then the formation, whose clock starts with it.
+  roslaunch -p "$port" launch/main_job.launch part:=record bag:="$bag" duration:="$((duration + start_margin))" \
+    robot_topics:="$robot_topics" > "$results/logs/$name.record.log" 2>&1 &
+  record_pid=$!
+  launch_pids=("$record_pid")
+  wait_for_recorder "$record_pid" || run_failed "$name" "no recorder"
+  roslaunch launch/main_job.launch part:=sim spec:="$REPO_ROOT/scenarios/$s.yaml" \
+    design:="$results/designs/$s.design.yaml" mode:="$mode" rate_factor:="$rate_factor" marker_radius:="$marker_radius" \
+    > "$results/logs/$name.sim.log" 2>&1 &
+  sim_pid=$!
+  launch_pids+=("$sim_pid")
+  record_rc=0
+  wait "$record_pid" || record_rc=$?
+  kill -0 "$sim_pid" 2> /dev/null || run_failed "$name" "the formation stopped before the recording ended"
+  stop_launches
+  [ "$record_rc" -eq 0 ] && [ -f "$bag" ] || run_failed "$name" "no bag (recorder exit $record_rc)"
+  echo "      done in $(elapsed "$t_run") s wall"
+done
+
+progress "figures and summary from the bags (scripts/make_figures.py) ..."
+run_flags=()
+captures=()
+for r in "${runs[@]}"; do
+  read -r s mode duration <<< "$r"
+  run_flags+=(--run "$s:$mode:$duration")
+  $rviz && captures+=(--captures "rviz_${s}_${mode}.png")
+done
+short_flag=()
+$short && short_flag=(--short)
+/usr/bin/python3 scripts/make_figures.py --results "$results" "${run_flags[@]}" "${captures[@]}" \
+  --rate-factor "$rate_factor" "${short_flag[@]}"
+
+if $rviz; then
+  for r in "${runs[@]}"; do
+    read -r s mode _ <<< "$r"
+    progress "$s $mode: offscreen rviz capture ..."
+    t_cap=$(date +%s%N)
+    # At the end of the analysed stretch (summary.json's t_end), not of the bag's start margin.
+    until="$(/usr/bin/python3 -c 'import json, sys
+print(json.load(open(sys.argv[1]))[sys.argv[2]]["t_end"])' "$results/summary.json" "$s/$mode")"
+    fit=()
+    [ "$s" = switch3 ] && fit=(--fit-last 25)   # a 40 m run: show its end, robots big enough to see
+    bash scripts/capture_rviz.sh "$results/bags/${s}_${mode}.bag" "$results/rviz_${s}_${mode}.png" \
+      --until "$until" "${fit[@]}" > "$results/logs/rviz_${s}_${mode}.log" 2>&1 ||
+      { echo "main_job: rviz capture of $s $mode failed (log $results/logs/rviz_${s}_${mode}.log):" >&2;
+        tail -n 20 "$results/logs/rviz_${s}_${mode}.log" >&2; exit 1; }
+    echo "      done in $(elapsed "$t_cap") s wall"
+  done
+fi
+echo "main_job: results in $results (summary.md), $(elapsed "$job_start") s wall in all"
