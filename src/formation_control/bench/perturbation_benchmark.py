@@ -43,6 +43,9 @@ def main():
     parser.add_argument("--rate-factor", type=float, default=10.0)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", default="/tmp/formation_perturbation")
+    parser.add_argument("--design-dir", default="",
+                        help="take DIR/<scenario>.yaml as the design (initial poses do not change it) "
+                             "instead of designing each copy at launch")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     rng = random.Random(args.seed)
@@ -54,9 +57,12 @@ def main():
         start = time.time()
         for run in range(args.runs):
             path = perturbed_spec(spec, rng, args.position, args.heading, args.out, "%02d" % run)
-            cmd = ["rostest", "--text", "--package=formation_control", os.path.join(REPO, "test", "formation.test"),
+            cmd = ["rostest", "--text", "--package=formation_control",
+                   "--pkgdir=" + os.path.join(REPO, "src", "formation_control"), os.path.join(REPO, "test", "formation.test"),
                    "scenario:=" + name, "spec:=" + path, "mode:=" + args.mode,
                    "rate_factor:=%g" % args.rate_factor]
+            if args.design_dir:
+                cmd.append("design:=" + os.path.join(args.design_dir, name + ".yaml"))
             result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             ok = result.returncode == 0
             passed += ok
