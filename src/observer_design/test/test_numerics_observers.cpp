@@ -135,6 +135,61 @@ TEST(Polewise, LookBehindPointMakesExactObserversUnstable)
   EXPECT_NE(result.message.find("unstable"), std::string::npos) << result.message;
 }
 
+TEST(Polewise, GeneralOutputMatrixGivesTheSameObserver)
+{
+  // Mixing robot 1's measurements (C -> T C) changes no admissible row: same order, same realised feedback.
+  const Plant plant = paperPlant();
+  RobotProblem problem = plant.problem(0, paperF());
+  const ObserverResult reference = synthesizePolewise(problem, {});
+  Matrix mix(3, 3);
+  mix << 1, 2, 0, 0, 1, -1, 0.5, 0, 2;  // invertible (det 1)
+  problem.C = mix * problem.C;
+  const ObserverResult mixed = synthesizePolewise(problem, {});
+  ASSERT_TRUE(reference.ok && mixed.ok) << mixed.message;
+  EXPECT_EQ(mixed.observer.order, 1);
+  EXPECT_NEAR(mixed.observer.E(0, 0), -4.0, 1e-10);
+  EXPECT_LT((mixed.observer.K * mixed.observer.L - reference.observer.K * reference.observer.L).norm(), 1e-10);
+  EXPECT_LT((mixed.observer.W * mix - reference.observer.W).norm(), 1e-10);
+}
+
+TEST(Polewise, ComplexExtraPolesGiveARealSecondOrderBlock)
+{
+  // One robot, no unknown inputs, one measurement: admissible rows exist at every pole, so the offered
+  // complex pair -2 +- 1i supplies the two rows F needs beyond rowspace(C).
+  Matrix a(3, 3);
+  a << 0, 1, 0, 0, 0, 1, -1, -2, -3;
+  Matrix b(3, 1);
+  b << 0, 0, 1;
+  Matrix c(1, 3);
+  c << 1, 0, 0;
+  Matrix f(1, 3);
+  f << -2.0, -3.0, -1.5;
+  RobotProblem problem;
+  problem.A = a;
+  problem.B_own = b;
+  problem.B_rest = Matrix(3, 0);
+  problem.C = c;
+  problem.F_i = f;
+  const ObserverResult result = synthesizePolewise(problem, {Complex(-2, 1), Complex(-5, 0)});
+  ASSERT_TRUE(result.ok) << result.message;
+  ASSERT_EQ(result.observer.order, 2) << result.message;
+  const ComplexVector poles = sortedEigenvalues(result.observer.E);
+  ComplexVector expected(2);
+  expected << Complex(-2, -1), Complex(-2, 1);
+  EXPECT_LT(spectrumDistance(poles, expected), 1e-10);
+  EXPECT_LT(result.residuals.residual_20 + result.residuals.residual_22, 1e-10);
+  const ClosedLoop loop = closedLoop(a, {b}, {c}, {result.observer});
+  ASSERT_TRUE(loop.ok);
+  const ComplexVector controller = sortedEigenvalues(a + b * f);
+  ComplexVector all(5);
+  all << controller, expected;
+  EXPECT_LT(spectrumDistance(loop.eigenvalues, all), 1e-8);
+  // Without extra poles there is nothing to build the observer from.
+  const ObserverResult none = synthesizePolewise(problem, {});
+  EXPECT_FALSE(none.ok);
+  EXPECT_NE(none.message.find("rows exist at every pole"), std::string::npos) << none.message;
+}
+
 TEST(Polewise, RejectsBadInput)
 {
   const Plant plant = paperPlant();
@@ -151,6 +206,11 @@ TEST(Polewise, RejectsBadInput)
   const std::vector<ObserverResult> batch = synthesizePolewiseAll(plant.A, plant.B, {plant.C[0]}, paperF(), {});
   ASSERT_FALSE(batch.empty());
   EXPECT_FALSE(batch[0].ok);
+  Matrix nan_a = plant.A;
+  nan_a(3, 0) = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<ObserverResult> nan_batch = synthesizePolewiseAll(nan_a, plant.B, plant.C, paperF(), {});
+  ASSERT_EQ(nan_batch.size(), 2u);
+  EXPECT_FALSE(nan_batch[0].ok);
   const std::vector<ObserverResult> wrong_f = synthesizePolewiseAll(plant.A, plant.B, plant.C, paperF().topRows(3), {});
   ASSERT_EQ(wrong_f.size(), 2u);
   EXPECT_FALSE(wrong_f[0].ok);

@@ -60,6 +60,25 @@ TEST(Lqr, WeightedChainSatisfiesRiccati)
   EXPECT_LT(sortedEigenvalues(plant.A + b * lqr.F).real().maxCoeff(), 0.0);
 }
 
+TEST(Lqr, LargeProblemUsesTheSchurMethodAndSatisfiesRiccati)
+{
+  const Plant plant = chainPlant(25);  // n = 74: above the size where SB02MD is tried first
+  const Matrix b = plant.B_all();
+  const Eigen::Index n = plant.A.rows();
+  const Matrix q = Matrix::Identity(n, n), r = Matrix::Identity(b.cols(), b.cols());
+  const FeedbackResult lqr = solveLqr(plant.A, b, q, r);
+  ASSERT_TRUE(lqr.ok) << lqr.message;
+  EXPECT_NE(lqr.message.find("SB02MD"), std::string::npos) << lqr.message;
+  EXPECT_LT(riccatiResidual(plant.A, b, q, r, lqr.P) / (1.0 + lqr.P.norm()), 1e-10);
+  EXPECT_LT(sortedEigenvalues(plant.A + b * lqr.F).real().maxCoeff(), 0.0);
+  // An ill-conditioned R keeps SB02OD (no R^-1 formed).
+  Matrix r_stiff = r;
+  r_stiff(0, 0) = 1e-8;
+  const FeedbackResult stiff = solveLqr(plant.A, b, q, r_stiff);
+  ASSERT_TRUE(stiff.ok) << stiff.message;
+  EXPECT_NE(stiff.message.find("SB02OD"), std::string::npos) << stiff.message;
+}
+
 TEST(Lqr, RejectsBadInput)
 {
   Matrix a = Matrix::Zero(2, 2);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <vector>
 
 namespace
@@ -18,8 +19,14 @@ double secondsSince(Clock::time_point start)
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+double cpuSecondsSince(std::clock_t start)
+{
+  return static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+}
+
 void timeChain(int robots)
 {
+  const std::clock_t cpu_start = std::clock();
   const test_models::Plant plant = test_models::chainPlant(robots);
   const Matrix b = plant.B_all();
   const Eigen::Index n = plant.A.rows();
@@ -59,10 +66,10 @@ void timeChain(int robots)
   std::printf(
       "N=%3d n=%3ld | LQR %7.3f s | observers (all, shared) %7.3f s (%.4f s/robot) | one robot alone %7.4f s | "
       "closed loop eig (%ld) %7.3f s | matching %6.3f s | total %7.3f s | exact=%d max p_i=%d worst residual %.1e "
-      "| spectrum error %.1e | abscissa %.3f\n",
+      "| spectrum error %.1e | abscissa %.3f | process CPU %.3f s\n",
       robots, static_cast<long>(n), t_lqr, t_all, t_all / robots, t_single, static_cast<long>(loop.M.rows()), t_loop,
       t_match, t_lqr + t_all + t_loop + t_match, all_exact ? 1 : 0, max_order, worst_residual, distance,
-      loop.spectral_abscissa);
+      loop.spectral_abscissa, cpuSecondsSince(cpu_start));
   std::fflush(stdout);
 }
 }  // namespace

@@ -3,11 +3,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <functional>
 #include <iomanip>
 #include <limits>
 #include <numeric>
 #include <queue>
+
+extern "C"
+{
+  // LAPACK (multishift QR with aggressive early deflation): much faster than Eigen's EigenSolver for n ~ 500.
+  void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* wr, double* wi,
+              double* vl, const int* ldvl, double* vr, const int* ldvr, double* work, const int* lwork, int* info,
+              std::size_t, std::size_t);
+}
 
 namespace observer_design
 {
@@ -308,7 +317,27 @@ ComplexVector sortedEigenvalues(const Matrix& m)
   {
     return ComplexVector();
   }
-  Eigen::EigenSolver<Matrix> solver(m, false);
+  const int n = static_cast<int>(m.rows()), one = 1;
+  Matrix work_matrix = m;
+  std::vector<double> wr(static_cast<size_t>(n)), wi(static_cast<size_t>(n));
+  double dummy = 0.0, optimal = 0.0;
+  int lwork = -1, info = 0;
+  dgeev_("N", "N", &n, work_matrix.data(), &n, wr.data(), wi.data(), &dummy, &one, &dummy, &one, &optimal, &lwork,
+         &info, 1, 1);
+  lwork = std::max(3 * n, static_cast<int>(optimal));
+  std::vector<double> work(static_cast<size_t>(lwork));
+  dgeev_("N", "N", &n, work_matrix.data(), &n, wr.data(), wi.data(), &dummy, &one, &dummy, &one, work.data(), &lwork,
+         &info, 1, 1);
+  if (info == 0)
+  {
+    ComplexVector values(n);
+    for (int k = 0; k < n; ++k)
+    {
+      values(k) = std::complex<double>(wr[static_cast<size_t>(k)], wi[static_cast<size_t>(k)]);
+    }
+    return sortedSpectrum(values);
+  }
+  Eigen::EigenSolver<Matrix> solver(m, false);  // fallback if LAPACK's QR did not converge
   if (solver.info() != Eigen::Success)
   {
     return ComplexVector();

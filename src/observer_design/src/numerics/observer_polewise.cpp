@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 namespace observer_design
 {
@@ -216,76 +217,124 @@ FunctionalObserver buildObserver(const RobotProblem& problem, const ReducedProbl
 }
 
 /// Finite eigenvalues of the pencil T~ - lambda S~ at which its rank drops below the normal rank, clustered.
+/// Rank by column-pivoting QR (relative to the largest pivot): cheap, and enough where the gap is clear.
+int qrRank(const Matrix& m, double tolerance)
+{
+  if (m.size() == 0 || m.norm() == 0.0)
+  {
+    return 0;
+  }
+  Eigen::ColPivHouseholderQR<Matrix> qr(m);
+  qr.setThreshold(tolerance);
+  return static_cast<int>(qr.rank());
+}
+
+/// Orthonormal matrix (rows x cols) from a seeded Gaussian draw: the same result on every run.
+Matrix randomOrthonormal(Eigen::Index rows, Eigen::Index cols, std::mt19937* generator)
+{
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Matrix random(rows, cols);
+  for (Eigen::Index k = 0; k < random.size(); ++k)
+  {
+    random.data()[k] = normal(*generator);
+  }
+  return Eigen::HouseholderQR<Matrix>(random).householderQ() * Matrix::Identity(rows, cols);
+}
+
+/// Finite eigenvalues of the pencil T~ - lambda S~ at which its rank drops below the normal rank, clustered.
 std::vector<internal::EigenCluster> pencilZeros(const ReducedProblem& reduced, double tolerance, int* normal_rank)
 {
   const Eigen::Index rho = reduced.t.rows(), c = reduced.t.cols();
   const double ratio = (reduced.t.norm() + 1e-300) / (reduced.s.norm() + 1e-300);
-  // A fixed "random" complex point avoids coinciding with a real zero.
-  const Complex probe = ratio * Complex(0.3719, 0.8411);
-  const ComplexMatrix at_probe = reduced.t.cast<Complex>() - probe * reduced.s.cast<Complex>();
-  Eigen::BDCSVD<ComplexMatrix> probe_svd(at_probe);
-  *normal_rank = internal::rankFromSingularValues(probe_svd.singularValues(), tolerance);
+  // Normal rank at two fixed, unremarkable real points (hitting a zero exactly has probability zero).
+  *normal_rank = std::max(qrRank(reduced.t - 0.7316931 * ratio * reduced.s, tolerance),
+                          qrRank(reduced.t + 1.3713559 * ratio * reduced.s, tolerance));
   const Eigen::Index nu = *normal_rank;
   std::vector<internal::EigenCluster> out;
   if (nu == 0)
   {
     return out;
   }
-  Matrix t_square, s_square;
-  if (rho == nu && c == nu)
+  const bool regular_square = rho == nu && c == nu;
+  ComplexVector values;
+  if (regular_square)
   {
-    t_square = reduced.t;
-    s_square = reduced.s;
-  }
-  else
-  {
-    // Random orthonormal square-down keeps the finite zeros (plus spurious ones, filtered below).
-    Matrix z1 = Matrix::Random(rho, nu), z2 = Matrix::Random(c, nu);
-    z1 = Eigen::HouseholderQR<Matrix>(z1).householderQ() * Matrix::Identity(rho, nu);
-    z2 = Eigen::HouseholderQR<Matrix>(z2).householderQ() * Matrix::Identity(c, nu);
-    t_square = z1.transpose() * reduced.t * z2;
-    s_square = z1.transpose() * reduced.s * z2;
-  }
-  Eigen::GeneralizedEigenSolver<Matrix> solver(t_square, s_square, false);
-  if (solver.info() != Eigen::Success)
-  {
-    return out;
-  }
-  const ComplexVector alphas = solver.alphas();
-  const Vector betas = solver.betas();
-  std::vector<Complex> finite;
-  const double infinite_threshold = 1e-10 * (1.0 + s_square.norm());
-  for (Eigen::Index k = 0; k < alphas.size(); ++k)
-  {
-    if (std::abs(betas(k)) > infinite_threshold)
+    // A well-conditioned S~ turns the pencil into the standard problem S~^-1 T~ (LAPACK's QR is several
+    // times faster than QZ); otherwise QZ, which also handles infinite eigenvalues.
+    Eigen::ColPivHouseholderQR<Matrix> s_qr(reduced.s);
+    const Vector pivots = s_qr.matrixQR().diagonal().cwiseAbs();
+    if (pivots.size() > 0 && pivots.minCoeff() > 1e-3 * pivots.maxCoeff())
     {
-      const Complex value = alphas(k) / betas(k);
-      if (std::abs(value) < 1e8 * (1.0 + ratio))
-      {
-        finite.push_back(value);
-      }
+      values = sortedEigenvalues(s_qr.solve(reduced.t));
     }
   }
-  ComplexVector values(static_cast<Eigen::Index>(finite.size()));
-  for (size_t k = 0; k < finite.size(); ++k)
+  if (values.size() == 0)
   {
-    values(static_cast<Eigen::Index>(k)) = finite[k];
+    Matrix t_square = reduced.t, s_square = reduced.s;
+    if (!regular_square)
+    {
+      // A random orthonormal square-down keeps the finite zeros (plus spurious ones, filtered below).
+      std::mt19937 generator(20240521);
+      const Matrix z1 = randomOrthonormal(rho, nu, &generator), z2 = randomOrthonormal(c, nu, &generator);
+      t_square = z1.transpose() * reduced.t * z2;
+      s_square = z1.transpose() * reduced.s * z2;
+    }
+    Eigen::GeneralizedEigenSolver<Matrix> solver(t_square, s_square, false);
+    if (solver.info() != Eigen::Success)
+    {
+      return out;
+    }
+    const ComplexVector alphas = solver.alphas();
+    const Vector betas = solver.betas();
+    std::vector<Complex> finite;
+    const double infinite_threshold = 1e-10 * (1.0 + s_square.norm());
+    for (Eigen::Index k = 0; k < alphas.size(); ++k)
+    {
+      if (std::abs(betas(k)) > infinite_threshold)
+      {
+        const Complex value = alphas(k) / betas(k);
+        if (std::abs(value) < 1e8 * (1.0 + ratio))
+        {
+          finite.push_back(value);
+        }
+      }
+    }
+    values.resize(static_cast<Eigen::Index>(finite.size()));
+    for (size_t k = 0; k < finite.size(); ++k)
+    {
+      values(static_cast<Eigen::Index>(k)) = finite[k];
+    }
   }
   double magnitude = 1.0;
-  for (const Complex& value : finite)
+  for (Eigen::Index k = 0; k < values.size(); ++k)
   {
-    magnitude = std::max(magnitude, std::abs(value));
+    magnitude = std::max(magnitude, std::abs(values(k)));
   }
   for (const internal::EigenCluster& cluster : internal::clusterEigenvalues(values, 1e-6 * magnitude))
   {
+    if (regular_square)
+    {
+      out.push_back(cluster);  // every finite eigenvalue of a regular square pencil drops its rank
+      continue;
+    }
     // Verify the rank drop (the square-down may add spurious values).
-    const ComplexMatrix at_zero = reduced.t.cast<Complex>() - cluster.value * reduced.s.cast<Complex>();
-    Eigen::BDCSVD<ComplexMatrix> svd(at_zero);
     const double scale = reduced.t.norm() + std::abs(cluster.value) * reduced.s.norm();
     int rank = 0;
-    for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
+    if (isReal(cluster.value))
     {
-      rank += svd.singularValues()(k) > 1e-7 * scale ? 1 : 0;
+      Eigen::BDCSVD<Matrix> svd(reduced.t - cluster.value.real() * reduced.s);
+      for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
+      {
+        rank += svd.singularValues()(k) > 1e-7 * scale ? 1 : 0;
+      }
+    }
+    else
+    {
+      Eigen::BDCSVD<ComplexMatrix> svd(reduced.t.cast<Complex>() - cluster.value * reduced.s.cast<Complex>());
+      for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
+      {
+        rank += svd.singularValues()(k) > 1e-7 * scale ? 1 : 0;
+      }
     }
     if (rank < nu)
     {
@@ -363,13 +412,14 @@ ObserverResult polewiseWithNullBasis(const RobotProblem& problem, const Matrix& 
   // Remove the common left kernel of [T S] (rows useless at every pole).
   Matrix ts(t.rows(), 2 * t.cols());
   ts << t, s;
-  Eigen::BDCSVD<Matrix> ts_svd(ts, Eigen::ComputeFullU);
-  const int rho = internal::rankFromSingularValues(ts_svd.singularValues(), tolerance);
+  Eigen::ColPivHouseholderQR<Matrix> ts_qr(ts);
+  ts_qr.setThreshold(tolerance);
+  const Eigen::Index rho = ts_qr.rank();
   if (rho == 0)
   {
     return failure("no admissible observer row has a component outside rowspace(C_i)");
   }
-  const Matrix vr = ts_svd.matrixU().leftCols(rho);
+  const Matrix vr = ts_qr.householderQ() * Matrix::Identity(ts.rows(), rho);
   reduced.t = vr.transpose() * t;
   reduced.s = vr.transpose() * s;
   reduced.wr = w * vr;

@@ -19,6 +19,11 @@ extern "C"
                double* beta, double* s, const int* lds, double* t, const int* ldt, double* u, const int* ldu,
                const double* tol, int* iwork, double* dwork, const int* ldwork, int* bwork, int* info, std::size_t,
                std::size_t, std::size_t, std::size_t, std::size_t, std::size_t);
+  void sb02md_(const char* dico, const char* hinv, const char* uplo, const char* scal, const char* sort, const int* n,
+               double* a, const int* lda, double* g, const int* ldg, double* q, const int* ldq, double* rcond,
+               double* wr, double* wi, double* s, const int* lds, double* u, const int* ldu, int* iwork, double* dwork,
+               const int* ldwork, int* bwork, int* info, std::size_t, std::size_t, std::size_t, std::size_t,
+               std::size_t);
   void sb01bd_(const char* dico, const int* n, const int* m, const int* np, const double* alpha, double* a,
                const int* lda, double* b, const int* ldb, double* wr, double* wi, int* nfp, int* nap, int* nup,
                double* f, const int* ldf, double* z, const int* ldz, const double* tol, double* dwork,
@@ -76,6 +81,129 @@ double maxRealPart(const ComplexVector& values)
     out = std::max(out, values(k).real());
   }
   return out;
+}
+
+/// Above this state dimension solveLqr tries the faster Hamiltonian Schur method first.
+constexpr int LARGE_RICCATI_ORDER = 60;
+
+struct RiccatiSolution
+{
+  bool ok = false;
+  std::string message;
+  Matrix x;
+  double rcond = 0.0;
+  std::string routine;
+};
+
+/// SB02OD: the extended (2n + m) pencil, B and R given separately (R is never inverted).
+RiccatiSolution riccatiByPencil(const Matrix& a, const Matrix& b, const Matrix& q, const Matrix& r)
+{
+  RiccatiSolution out;
+  out.routine = "SB02OD";
+  const int n = static_cast<int>(a.rows()), m = static_cast<int>(b.cols());
+  const int two_n = 2 * n;
+  const int lda = n, ldb = n, ldq = n, ldr = m, ldl = 1, ldx = n, lds = two_n + m, ldt = two_n + m, ldu = two_n;
+  const int p = 0;
+  std::vector<double> a_f = fortranArray(a, lda, n), b_f = fortranArray(b, ldb, m);
+  std::vector<double> q_f = fortranArray(q, ldq, n), r_f = fortranArray(r, ldr, m);
+  std::vector<double> l_f(1, 0.0), x_f(static_cast<size_t>(ldx * n), 0.0);
+  std::vector<double> alfar(static_cast<size_t>(two_n)), alfai(static_cast<size_t>(two_n)),
+      beta(static_cast<size_t>(two_n));
+  std::vector<double> s_f(static_cast<size_t>(lds * (two_n + m))), t_f(static_cast<size_t>(ldt * two_n)),
+      u_f(static_cast<size_t>(ldu * two_n));
+  const int minimum_work = std::max({7 * (two_n + 1) + 16, 16 * n, two_n + m, 3 * m});
+  const int ldwork = std::max(minimum_work, 64 * (two_n + m));  // generous: blocked QZ is faster
+  std::vector<double> dwork(static_cast<size_t>(ldwork));
+  std::vector<int> iwork(static_cast<size_t>(std::max({1, m, two_n}))), bwork(static_cast<size_t>(two_n));
+  const double tol = 0.0;  // SLICOT default (machine epsilon) for the singularity test of the pencil
+  int info = 0;
+  sb02od_("C", "B", "N", "U", "Z", "S", &n, &m, &p, a_f.data(), &lda, b_f.data(), &ldb, q_f.data(), &ldq, r_f.data(),
+          &ldr, l_f.data(), &ldl, &out.rcond, x_f.data(), &ldx, alfar.data(), alfai.data(), beta.data(), s_f.data(),
+          &lds, t_f.data(), &ldt, u_f.data(), &ldu, &tol, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1,
+          1, 1, 1, 1, 1);
+  if (info != 0)
+  {
+    static const char* const reasons[] = {"",
+                                          "the extended Hamiltonian pencil is singular",
+                                          "the QZ algorithm failed",
+                                          "reordering of the generalized eigenvalues failed",
+                                          "rounding changed the stable/unstable split of complex eigenvalues",
+                                          "the stable deflating subspace does not have dimension n: (A, B) is "
+                                          "probably not stabilisable or (Q, A) has an unobservable mode on the "
+                                          "imaginary axis",
+                                          "the solution matrix could not be formed (singular U11)"};
+    out.message = "LQR: SLICOT SB02OD failed (INFO = " + std::to_string(info) +
+                  "): " + (info > 0 && info <= 6 ? reasons[info] : "illegal argument");
+    return out;
+  }
+  out.x = fromFortran(x_f, ldx, n, n);
+  out.ok = true;
+  return out;
+}
+
+/// SB02MD: Laub's Schur method on the 2n Hamiltonian [[A, -G], [-Q, -A']] with G = B R^-1 B'.
+RiccatiSolution riccatiBySchur(const Matrix& a, const Matrix& b, const Matrix& q, const Eigen::LLT<Matrix>& r_llt)
+{
+  RiccatiSolution out;
+  out.routine = "SB02MD";
+  const int n = static_cast<int>(a.rows()), two_n = 2 * n;
+  const Matrix g = b * r_llt.solve(b.transpose());
+  std::vector<double> a_f = fortranArray(a, n, n), g_f = fortranArray(0.5 * (g + g.transpose()), n, n),
+                      q_f = fortranArray(q, n, n);
+  std::vector<double> wr(static_cast<size_t>(two_n)), wi(static_cast<size_t>(two_n)),
+      s_f(static_cast<size_t>(two_n * two_n)), u_f(static_cast<size_t>(two_n * two_n));
+  const int ldwork = 6 * n + 64 * two_n;
+  std::vector<double> dwork(static_cast<size_t>(ldwork));
+  std::vector<int> iwork(static_cast<size_t>(two_n)), bwork(static_cast<size_t>(two_n));
+  int info = 0;
+  sb02md_("C", "D", "U", "N", "S", &n, a_f.data(), &n, g_f.data(), &n, q_f.data(), &n, &out.rcond, wr.data(), wi.data(),
+          s_f.data(), &two_n, u_f.data(), &two_n, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1, 1,
+          1);
+  if (info != 0)
+  {
+    out.message = "SLICOT SB02MD failed (INFO = " + std::to_string(info) + ")";
+    return out;
+  }
+  out.x = fromFortran(q_f, n, n, n);  // SB02MD overwrites Q with X
+  out.ok = true;
+  return out;
+}
+
+/// F = -R^-1 B' X, with the checks every solution must pass (finite, small residual, stable closed loop).
+FeedbackResult finishLqr(const Matrix& a, const Matrix& b, const Matrix& q, const Eigen::LLT<Matrix>& r_llt,
+                         const RiccatiSolution& solution)
+{
+  FeedbackResult result;
+  const Matrix x = 0.5 * (solution.x + solution.x.transpose());
+  result.F = -r_llt.solve(b.transpose() * x);
+  result.P = x;
+  if (!result.F.allFinite())
+  {
+    result.message = "LQR: the Riccati solution from " + solution.routine + " is not finite";
+    return result;
+  }
+  const Matrix xb = x * b;
+  const Matrix residual = a.transpose() * x + x * a - xb * r_llt.solve(xb.transpose()) + q;
+  const double residual_scale = 1.0 + q.norm() + 2.0 * a.norm() * x.norm() + (-xb * result.F).norm();
+  const double relative_residual = residual.norm() / residual_scale;
+  const double abscissa = maxRealPart(sortedEigenvalues(a + b * result.F));
+  std::ostringstream note;
+  note << "LQR via SLICOT " << solution.routine << ": relative Riccati residual " << relative_residual << ", rcond "
+       << solution.rcond << ", max Re eig(A+BF) " << abscissa;
+  if (!(abscissa < 0.0))
+  {
+    result.message =
+        "LQR: the closed loop A+BF is not stable (max Re " + std::to_string(abscissa) + "); is (A, B) stabilisable?";
+    return result;
+  }
+  if (!(relative_residual < 1e-8))
+  {
+    result.message = "LQR: inaccurate Riccati solution (" + note.str() + ")";
+    return result;
+  }
+  result.ok = true;
+  result.message = note.str();
+  return result;
 }
 
 std::string feedbackInputError(const Matrix& a, const Matrix& b)
@@ -138,72 +266,40 @@ FeedbackResult solveLqr(const Matrix& a, const Matrix& b, const Matrix& q, const
     return result;
   }
 
-  const int two_n = 2 * n;
-  const int lda = n, ldb = n, ldq = n, ldr = m, ldl = 1, ldx = n, lds = two_n + m, ldt = two_n + m, ldu = two_n;
-  const int p = 0;
-  std::vector<double> a_f = fortranArray(a, lda, n), b_f = fortranArray(b, ldb, m);
-  std::vector<double> q_f = fortranArray(q_sym, ldq, n), r_f = fortranArray(r_sym, ldr, m);
-  std::vector<double> l_f(1, 0.0), x_f(static_cast<size_t>(ldx * n), 0.0);
-  std::vector<double> alfar(static_cast<size_t>(two_n)), alfai(static_cast<size_t>(two_n)),
-      beta(static_cast<size_t>(two_n));
-  std::vector<double> s_f(static_cast<size_t>(lds * (two_n + m))), t_f(static_cast<size_t>(ldt * two_n)),
-      u_f(static_cast<size_t>(ldu * two_n));
-  const int minimum_work = std::max({7 * (two_n + 1) + 16, 16 * n, two_n + m, 3 * m});
-  const int ldwork = std::max(minimum_work, 64 * (two_n + m));  // generous: blocked QZ is faster
-  std::vector<double> dwork(static_cast<size_t>(ldwork));
-  std::vector<int> iwork(static_cast<size_t>(std::max({1, m, two_n}))), bwork(static_cast<size_t>(two_n));
-  const double tol = 0.0;  // SLICOT default (machine epsilon) for the singularity test of the pencil
-  double rcond = 0.0;
-  int info = 0;
-  sb02od_("C", "B", "N", "U", "Z", "S", &n, &m, &p, a_f.data(), &lda, b_f.data(), &ldb, q_f.data(), &ldq, r_f.data(),
-          &ldr, l_f.data(), &ldl, &rcond, x_f.data(), &ldx, alfar.data(), alfai.data(), beta.data(), s_f.data(), &lds,
-          t_f.data(), &ldt, u_f.data(), &ldu, &tol, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1,
-          1, 1, 1);
-  if (info != 0)
-  {
-    static const char* const reasons[] = {"",
-                                          "the extended Hamiltonian pencil is singular",
-                                          "the QZ algorithm failed",
-                                          "reordering of the generalized eigenvalues failed",
-                                          "rounding changed the stable/unstable split of complex eigenvalues",
-                                          "the stable deflating subspace does not have dimension n: (A, B) is "
-                                          "probably not stabilisable or (Q, A) has an unobservable mode on the "
-                                          "imaginary axis",
-                                          "the solution matrix could not be formed (singular U11)"};
-    result.message = "LQR: SLICOT SB02OD failed (INFO = " + std::to_string(info) +
-                     "): " + (info > 0 && info <= 6 ? reasons[info] : "illegal argument");
-    return result;
-  }
-  Matrix x = fromFortran(x_f, ldx, n, n);
-  x = 0.5 * (x + x.transpose());
   Eigen::LLT<Matrix> r_llt(r_sym);
-  result.F = -r_llt.solve(b.transpose() * x);
-  result.P = x;
-  if (!result.F.allFinite())
+  const double r_condition = r_eigen.eigenvalues().maxCoeff() / r_eigen.eigenvalues().minCoeff();
+  // SB02OD (deflating subspaces of the extended pencil, no inverse of R) is the default. Its QZ step costs
+  // about 3 s of CPU at n = 300, so large problems with a well-conditioned R first try SB02MD (Laub's Schur
+  // method on the Hamiltonian, about 4x faster) and fall back to SB02OD if it fails or is inaccurate.
+  std::string fast_path_failure;
+  if (n > LARGE_RICCATI_ORDER && r_condition < 1e6)
   {
-    result.message = "LQR: the Riccati solution is not finite";
+    const RiccatiSolution schur = riccatiBySchur(a, b, q_sym, r_llt);
+    if (schur.ok)
+    {
+      FeedbackResult fast = finishLqr(a, b, q_sym, r_llt, schur);
+      if (fast.ok)
+      {
+        return fast;
+      }
+      fast_path_failure = fast.message;
+    }
+    else
+    {
+      fast_path_failure = schur.message;
+    }
+  }
+  const RiccatiSolution pencil = riccatiByPencil(a, b, q_sym, r_sym);
+  if (!pencil.ok)
+  {
+    result.message = pencil.message;
     return result;
   }
-  const Matrix residual = a.transpose() * x + x * a - x * b * r_llt.solve(b.transpose() * x) + q_sym;
-  const double residual_scale = 1.0 + q_sym.norm() + 2.0 * a.norm() * x.norm() + (x * b).squaredNorm() / r.norm();
-  const double relative_residual = residual.norm() / residual_scale;
-  const double abscissa = maxRealPart(sortedEigenvalues(a + b * result.F));
-  std::ostringstream note;
-  note << "LQR via SLICOT SB02OD: relative Riccati residual " << relative_residual << ", rcond " << rcond
-       << ", max Re eig(A+BF) " << abscissa;
-  if (!(abscissa < 0.0))
+  result = finishLqr(a, b, q_sym, r_llt, pencil);
+  if (!fast_path_failure.empty())
   {
-    result.message =
-        "LQR: the closed loop A+BF is not stable (max Re " + std::to_string(abscissa) + "); is (A, B) stabilisable?";
-    return result;
+    result.message += " (SB02MD was tried first: " + fast_path_failure + ")";
   }
-  if (!(relative_residual < 1e-8))
-  {
-    result.message = "LQR: inaccurate Riccati solution (" + note.str() + ")";
-    return result;
-  }
-  result.ok = true;
-  result.message = note.str();
   return result;
 }
 
