@@ -20,29 +20,36 @@ catkin_package(
 
 # Control numerics (SLICOT/Eigen/Ceres): library observer_design_numerics and its tests.
 include(cmake/numerics.cmake)
-get_target_property(OBSERVER_DESIGN_NUMERICS_SOURCES ${PROJECT_NAME}_numerics SOURCES)
-if(NOT OBSERVER_DESIGN_NUMERICS_SOURCES)
-  # Until the numerics part lists its sources, give its target an empty translation unit so the package
-  # still configures (CMake rejects a library without sources).
-  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/numerics_placeholder.cpp "// placeholder\n")
-  target_sources(${PROJECT_NAME}_numerics PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/numerics_placeholder.cpp)
-endif()
 
-# Spec parsing, model building, design file I/O (ROS-free).
+# Spec parsing, model building, design pipeline, given-observer check, report, design file I/O, CLI logic.
 add_library(${PROJECT_NAME}_core
+  src/core/cli.cpp
   src/core/design_file.cpp
+  src/core/given_check.cpp
   src/core/model.cpp
+  src/core/pipeline.cpp
   src/core/spec.cpp
   src/core/yaml_reader.cpp
 )
 target_include_directories(${PROJECT_NAME}_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(${PROJECT_NAME}_core PRIVATE ${YAML_CPP_LIBRARIES})
+target_link_libraries(${PROJECT_NAME}_core PUBLIC ${PROJECT_NAME}_numerics PRIVATE ${YAML_CPP_LIBRARIES})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra -Werror)
+
+# The CLI; in devel space rosrun finds it in devel/lib/observer_design.
+add_executable(design_formation src/cli/design_formation_main.cpp)
+target_link_libraries(design_formation ${PROJECT_NAME}_core)
+target_compile_options(design_formation PRIVATE -Wall -Wextra -Werror)
 
 install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_numerics
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
 )
+# Benchmark: prints the time per stage for chains of N robots (never fails on time).
+add_executable(design_bench bench/design_bench.cpp)
+target_link_libraries(design_bench ${PROJECT_NAME}_core)
+target_compile_options(design_bench PRIVATE -Wall -Wextra -Werror)
+
+install(TARGETS design_bench design_formation RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
@@ -62,4 +69,17 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_design_file test/test_design_file.cpp)
   target_link_libraries(test_design_file ${PROJECT_NAME}_core)
   target_compile_options(test_design_file PRIVATE -Wall -Wextra -Werror)
+
+  catkin_add_gtest(test_pipeline test/test_pipeline.cpp)
+  target_link_libraries(test_pipeline ${PROJECT_NAME}_core)
+  target_compile_definitions(test_pipeline PRIVATE SCENARIO_DIR="${OBSERVER_DESIGN_SCENARIO_DIR}")
+  target_compile_options(test_pipeline PRIVATE -Wall -Wextra -Werror)
+
+  # Runs the real binary.
+  catkin_add_gtest(test_cli test/test_cli.cpp)
+  target_link_libraries(test_cli ${PROJECT_NAME}_core)
+  add_dependencies(test_cli design_formation)
+  target_compile_definitions(test_cli PRIVATE SCENARIO_DIR="${OBSERVER_DESIGN_SCENARIO_DIR}"
+                                              DESIGN_FORMATION_BIN="$<TARGET_FILE:design_formation>")
+  target_compile_options(test_cli PRIVATE -Wall -Wextra -Werror)
 endif()
