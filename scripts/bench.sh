@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Every benchmark of the workspace; each prints its figures and none fails on time.
+#   bash scripts/bench.sh            (builds first if needed)
+set -uo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
+cd "$REPO_ROOT"
+build_workspace >/dev/null || { echo "build failed"; exit 1; }
+source_workspace
+
+section() { printf '\n==== %s ====\n' "$1"; }
+
+section "observer_design: design time per stage, chains N = 2..100 (single-threaded)"
+rosrun observer_design design_bench
+
+section "amigobot_sim: real-time factor, N = 1, 10, 50, all sonars at 10 Hz, 100 Hz physics"
+bash src/amigobot_sim/scripts/run_bench.sh
+
+section "amigobot_driver: parser throughput, command-to-wire latency, CPU at the SIP rate"
+rosrun amigobot_driver amigobot_driver_benchmark
+roslaunch amigobot_driver benchmark.launch
+
+section "formation_control: step cost, broadcast-to-cmd_vel latency, system real-time factor"
+bash src/formation_control/bench/bench_system.sh
