@@ -70,6 +70,15 @@ void timeChain(int robots)
       robots, static_cast<long>(n), t_lqr, t_all, t_all / robots, t_single, static_cast<long>(loop.M.rows()), t_loop,
       t_match, t_lqr + t_all + t_loop + t_match, all_exact ? 1 : 0, max_order, worst_residual, distance,
       loop.spectral_abscissa, cpuSecondsSince(cpu_start));
+  start = Clock::now();
+  const int rank = controllabilityRank(plant.A, b);
+  const double t_rank = secondsSince(start);
+  start = Clock::now();
+  const FixedModesResult fixed = computeDecentralizedFixedModes(plant.A, plant.B, plant.C);
+  const double t_fixed = secondsSince(start);
+  std::printf("       checks: controllability rank %d of %ld in %.3f s | fixed modes: %ld found in %.3f s (%s)\n", rank,
+              static_cast<long>(n), t_rank, static_cast<long>(fixed.fixed_modes.size()), t_fixed,
+              fixed.message.c_str());
   std::fflush(stdout);
 }
 }  // namespace

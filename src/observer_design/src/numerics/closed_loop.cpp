@@ -53,8 +53,7 @@ ClosedLoop closedLoop(const Matrix& a, const std::vector<Matrix>& b, const std::
   {
     const FunctionalObserver& o = observers[i];
     const Eigen::Index p = o.order;
-    const Matrix bw = b[i] * o.W;  // n x r_i
-    out.M.topLeftCorner(n, n) += bw * c[i];
+    out.M.topLeftCorner(n, n) += b[i] * (o.W * c[i]);  // this order: O(n m_i r_i), not O(n^2 r_i)
     if (p > 0)
     {
       out.M.block(0, offset, n, p) = b[i] * o.K;

@@ -165,7 +165,7 @@ FixedModesResult computeDecentralizedFixedModes(const Matrix& a, const std::vect
           k.data()[e] = normal(generator);
         }
         const double gain_scale = a_scale / std::max(1e-300, (1.0 + b[i].norm()) * (1.0 + c[i].norm()));
-        closed += gain_scale * b[i] * k * c[i];
+        closed += b[i] * (gain_scale * k * c[i]);  // this order: O(n m_i r_i), not O(n^2 r_i)
       }
       const ComplexVector moved = sortedEigenvalues(closed);
       for (size_t j = 0; j < clusters.size(); ++j)

@@ -33,7 +33,8 @@ struct Candidate
 /// The robot's problem reduced to ker C coordinates.
 struct ReducedProblem
 {
-  Matrix wr;        ///< n x rho: l = w~ wr'
+  Matrix w;         ///< n x nw, orthonormal basis of the left null space of B_rest
+  Matrix vr;        ///< nw x rho: l = w (vr w~')
   Matrix t, s;      ///< rho x c
   Matrix f_kernel;  ///< F_i Q2, m_i x c
   Matrix c_pinv;    ///< n x r
@@ -44,7 +45,26 @@ bool isReal(const Complex& value)
   return value.imag() == 0.0;
 }
 
-/// Admissible rows at one pole: left null vectors of T~ - lambda S~, with orthonormal projections.
+/// Orthonormal basis (rows) of the left null space of m, by column-pivoting QR: m P = Q R, and the rows of
+/// Q' beyond the numerical rank (pivots <= absolute_threshold) annihilate m.
+template <typename MatrixType>
+MatrixType leftNullRowsByQr(const MatrixType& m, double absolute_threshold)
+{
+  const Eigen::Index rows = m.rows();
+  Eigen::ColPivHouseholderQR<MatrixType> qr(m);
+  const double max_pivot = qr.maxPivot();
+  Eigen::Index rank = 0;
+  if (max_pivot > absolute_threshold)
+  {
+    qr.setThreshold(absolute_threshold / max_pivot);
+    rank = qr.rank();
+  }
+  const MatrixType q = qr.householderQ();
+  return q.rightCols(rows - rank).adjoint();
+}
+
+/// Admissible rows at one pole: an orthonormal basis of the left null space of T~ - lambda S~ (every such
+/// row is useful, see the file comment) and its projections onto ker C (rows of S~).
 Candidate admissibleRows(const ReducedProblem& reduced, Complex pole, bool invariant_zero, double tolerance)
 {
   Candidate out;
@@ -52,50 +72,20 @@ Candidate admissibleRows(const ReducedProblem& reduced, Complex pole, bool invar
   out.invariant_zero = invariant_zero;
   const double scale = reduced.t.norm() + std::abs(pole) * reduced.s.norm();
   const double null_threshold = tolerance * std::max(scale, 1e-300);
-  const double projection_threshold = tolerance * std::max(1.0, reduced.s.norm());
   if (isReal(pole))
   {
     // Real pole: a real null space keeps L real.
-    const Matrix null_rows = internal::leftNullSpace(reduced.t - pole.real() * reduced.s, null_threshold).transpose();
-    if (null_rows.rows() == 0)
-    {
-      out.rows = ComplexMatrix(0, reduced.t.rows());
-      out.projection_rows = Matrix(0, reduced.t.cols());
-      return out;
-    }
-    Eigen::BDCSVD<Matrix> svd(null_rows * reduced.s, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const Vector& sigma = svd.singularValues();
-    Eigen::Index kept = 0;
-    while (kept < sigma.size() && sigma(kept) > projection_threshold)
-    {
-      ++kept;
-    }
-    const Matrix orthonormalised =
-        sigma.head(kept).cwiseInverse().asDiagonal() * svd.matrixU().leftCols(kept).transpose() * null_rows;
-    out.rows = orthonormalised.cast<Complex>();
-    out.projection_rows = svd.matrixV().leftCols(kept).transpose();
+    const Matrix null_rows = leftNullRowsByQr<Matrix>(reduced.t - pole.real() * reduced.s, null_threshold);
+    out.rows = null_rows.cast<Complex>();
+    out.projection_rows = null_rows * reduced.s;
     return out;
   }
-  const ComplexMatrix pencil = reduced.t.cast<Complex>() - pole * reduced.s.cast<Complex>();
-  const ComplexMatrix null_rows = internal::complexLeftNullRows(pencil, null_threshold);
-  if (null_rows.rows() == 0)
-  {
-    out.rows = ComplexMatrix(0, reduced.t.rows());
-    out.projection_rows = Matrix(0, reduced.t.cols());
-    return out;
-  }
-  Eigen::BDCSVD<ComplexMatrix> svd(null_rows * reduced.s.cast<Complex>(), Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Vector& sigma = svd.singularValues();
-  Eigen::Index kept = 0;
-  while (kept < sigma.size() && sigma(kept) > projection_threshold)
-  {
-    ++kept;
-  }
-  out.rows =
-      sigma.head(kept).cwiseInverse().cast<Complex>().asDiagonal() * svd.matrixU().leftCols(kept).adjoint() * null_rows;
-  const ComplexMatrix orthonormal_projections = svd.matrixV().leftCols(kept).adjoint();
-  out.projection_rows.resize(2 * kept, reduced.t.cols());
-  out.projection_rows << orthonormal_projections.real(), orthonormal_projections.imag();
+  const ComplexMatrix null_rows =
+      leftNullRowsByQr<ComplexMatrix>(reduced.t.cast<Complex>() - pole * reduced.s.cast<Complex>(), null_threshold);
+  out.rows = null_rows;
+  const ComplexMatrix projections = null_rows * reduced.s.cast<Complex>();
+  out.projection_rows.resize(2 * projections.rows(), reduced.t.cols());
+  out.projection_rows << projections.real(), projections.imag();
   return out;
 }
 
@@ -160,7 +150,7 @@ FunctionalObserver buildObserver(const RobotProblem& problem, const ReducedProbl
       for (Eigen::Index k = 0; k < svd.singularValues().size() && svd.singularValues()(k) > threshold; ++k)
       {
         const Vector reduced_row = rows.transpose() * svd.matrixV().col(k);
-        l_rows.push_back(reduced.wr * reduced_row);
+        l_rows.push_back(reduced.w * (reduced.vr * reduced_row));
         k_columns.push_back(svd.singularValues()(k) * svd.matrixU().col(k));
         blocks.push_back({candidate.pole, 1});
         poles_used->push_back(candidate.pole);
@@ -176,8 +166,8 @@ FunctionalObserver buildObserver(const RobotProblem& problem, const ReducedProbl
         // complex row V_k^H rows, gain U_k sigma_k; real realisation (Re l, Im l) with gains (Re K, -Im K)
         const Eigen::VectorXcd reduced_row = candidate.rows.transpose() * svd.matrixV().col(k).conjugate();
         const Eigen::VectorXcd gain = svd.singularValues()(k) * svd.matrixU().col(k);
-        l_rows.push_back(reduced.wr * reduced_row.real());
-        l_rows.push_back(reduced.wr * reduced_row.imag());
+        l_rows.push_back(reduced.w * (reduced.vr * reduced_row.real()));
+        l_rows.push_back(reduced.w * (reduced.vr * reduced_row.imag()));
         k_columns.push_back(gain.real());
         k_columns.push_back(-gain.imag());
         blocks.push_back({candidate.pole, 2});
@@ -422,7 +412,8 @@ ObserverResult polewiseWithNullBasis(const RobotProblem& problem, const Matrix& 
   const Matrix vr = ts_qr.householderQ() * Matrix::Identity(ts.rows(), rho);
   reduced.t = vr.transpose() * t;
   reduced.s = vr.transpose() * s;
-  reduced.wr = w * vr;
+  reduced.w = w;
+  reduced.vr = vr;
 
   int normal_rank = 0;
   const std::vector<internal::EigenCluster> zeros = pencilZeros(reduced, tolerance, &normal_rank);
