@@ -258,6 +258,34 @@ observer: {method: exact}
   EXPECT_TRUE(some_mismatch);
 }
 
+TEST(Fallback, AutoFallsBackToAStableApproximateDesignWhenNoExactOneExists)
+{
+  // The same paper-like functions for N = 3 with method auto: robots 1 and 3 have no exact observer, the
+  // Ceres design is approximate but the closed loop is stable (observer_math.md 3.2: max Re -0.908).
+  const std::string text = R"(
+name: paper_like3
+robots: [robot1, robot2, robot3]
+nominal_speed: 2.0
+platoon_functions:
+  H: [[1, -1, 0, 0, 0, 0, 0.2, -0.2, 0],
+      [0, 1, -1, 0, 0, 0, 0, 0.2, -0.2],
+      [0, 0, 0, 1, 1, 1, 0.5, 0.5, 0.5]]
+shapes: {s: [[0, 0], [0, 0], [0, 0]]}
+controller: {method: lqr}
+observer: {method: auto}
+)";
+  const DesignOutcome outcome = designFormation(specFromText(text));
+  ASSERT_EQ(outcome.status, DesignStatus::SUCCESS) << outcome.reason;
+  EXPECT_FALSE(outcome.design.verification.exact);
+  EXPECT_EQ(outcome.observers[0].result.method, "approximate");
+  EXPECT_FALSE(outcome.observers[0].result.exact);
+  EXPECT_EQ(outcome.observers[1].result.method, "polewise");  // the middle robot has an exact observer
+  EXPECT_TRUE(outcome.observers[1].result.exact);
+  EXPECT_LT(outcome.observers[0].result.residuals.residual_22, 1e-2);
+  EXPECT_NEAR(outcome.closed_loop.spectral_abscissa, -0.908, 0.02);
+  EXPECT_LT(outcome.exact_spectrum_distance, 0.0);  // not applicable to an approximate design
+}
+
 TEST(Infeasible, ControllerThatDoesNotStabiliseIsRejected)
 {
   FormationSpec spec = loadSpec("paper_section4.yaml");

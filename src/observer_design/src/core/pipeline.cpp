@@ -451,8 +451,8 @@ DesignOutcome designFormation(const FormationSpec& spec, const DesignOptions& op
       {
         const ObserverResult ap = synthesizeApproximate(problem, e_fixed, options.approximate_starts,
                                                         options.seed + static_cast<unsigned>(i));
-        rd.attempts.push_back("approximate (Ceres, E = diag(" + formatSpectrum(sortedEigenvalues(e_fixed)) + ")): " +
-                              (ap.ok ? std::string(ap.exact ? "exact" : "approximate") : "failed: ") + ap.message);
+        rd.attempts.push_back("approximate (Ceres, E = diag(" + formatSpectrum(sortedEigenvalues(e_fixed)) +
+                              ")): " + (ap.ok ? "" : "failed: ") + ap.message);
         if (ap.ok)
         {
           rd.result = ap;
