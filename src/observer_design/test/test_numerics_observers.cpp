@@ -190,6 +190,38 @@ TEST(Polewise, ComplexExtraPolesGiveARealSecondOrderBlock)
   EXPECT_NE(none.message.find("rows exist at every pole"), std::string::npos) << none.message;
 }
 
+TEST(Polewise, SingularPencilUsesQzAndKeepsOnlyTheFiniteZero)
+{
+  // x2 takes the unknown input; the reduced pencil [[1, 2], [0.5, -3 - s]] - s 0 has one infinite eigenvalue
+  // and the finite zero -3 - 2 * 0.5 / 1 = -4, whose row l = x1 - 2 x3 realises any F with no x2 term.
+  Matrix a(3, 3);
+  a << -1, 1, 2, 0, -2, 1, 1, 0.5, -3;
+  RobotProblem problem;
+  problem.A = a;
+  problem.B_own = Matrix::Zero(3, 1);
+  problem.B_own(0, 0) = 1.0;
+  problem.B_rest = Matrix::Zero(3, 1);
+  problem.B_rest(1, 0) = 1.0;
+  problem.C = Matrix::Zero(1, 3);
+  problem.C(0, 0) = 1.0;
+  problem.F_i.resize(1, 3);
+  problem.F_i << 0.7, 0.0, -1.3;
+  const ComplexVector zeros = invariantZeros(problem.A, problem.B_rest, problem.C);
+  ASSERT_EQ(zeros.size(), 1);
+  EXPECT_NEAR(zeros(0).real(), -4.0, 1e-10);
+  const ObserverResult result = synthesizePolewise(problem, {});
+  ASSERT_TRUE(result.ok) << result.message;
+  ASSERT_EQ(result.observer.order, 1);
+  EXPECT_NEAR(result.observer.E(0, 0), -4.0, 1e-10);
+  EXPECT_NEAR(result.observer.L(0, 1), 0.0, 1e-12);
+  EXPECT_NEAR(result.observer.L(0, 2) / result.observer.L(0, 0), -2.0, 1e-10);
+  // An x2 term in F cannot be realised: no admissible row sees x2.
+  problem.F_i(0, 1) = 0.4;
+  const ObserverResult impossible = synthesizePolewise(problem, {Complex(-2, 0)});
+  EXPECT_FALSE(impossible.ok);
+  EXPECT_NE(impossible.message.find("not spanned"), std::string::npos) << impossible.message;
+}
+
 TEST(Polewise, RejectsBadInput)
 {
   const Plant plant = paperPlant();
@@ -279,6 +311,11 @@ TEST(Approximate, RejectsBadInput)
   const RobotProblem problem = plant.problem(0, paperF());
   EXPECT_FALSE(synthesizeApproximate(problem, Matrix::Identity(1, 1)).ok);  // not Hurwitz
   EXPECT_FALSE(synthesizeApproximate(problem, -Matrix::Identity(1, 1), 0).ok);
+  const test_models::Plant big = test_models::chainPlant(100);
+  const ObserverResult too_big =
+      synthesizeApproximate(big.problem(0, Matrix::Zero(200, 299)), -4.0 * Matrix::Identity(2, 2));
+  EXPECT_FALSE(too_big.ok);
+  EXPECT_NE(too_big.message.find("too large"), std::string::npos) << too_big.message;
   RobotProblem bad = problem;
   bad.A(0, 0) = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(synthesizeApproximate(bad, -Matrix::Identity(1, 1)).ok);

@@ -182,7 +182,14 @@ struct Parameters
   Matrix l, g, k, w;
 };
 
-double solve(const RobotProblem& problem, const Matrix& e, const Matrix& p_perp, const Weights& weights, Parameters* x)
+/// Wall-clock budget for one synthesizeApproximate call, shared by its starts and phases (dense LM on a few
+/// hundred unknowns costs ~0.1-1 s per iteration on this hardware, so unbounded runs could stall a design).
+constexpr double APPROXIMATE_TIME_BUDGET_S = 20.0;
+/// Beyond this many unknowns the dense Jacobian is impractical; the exact methods are the tools there.
+constexpr Eigen::Index APPROXIMATE_MAX_UNKNOWNS = 1000;
+
+double solve(const RobotProblem& problem, const Matrix& e, const Matrix& p_perp, const Weights& weights,
+             double time_limit_s, Parameters* x)
 {
   ceres::Problem ceres_problem;
   ceres_problem.AddResidualBlock(new BilinearObserverCost(problem, e, p_perp, weights), nullptr, x->l.data(),
@@ -195,6 +202,7 @@ double solve(const RobotProblem& problem, const Matrix& e, const Matrix& p_perp,
   options.parameter_tolerance = 1e-16;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
+  options.max_solver_time_in_seconds = time_limit_s;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &ceres_problem, &summary);
   return summary.final_cost;
@@ -218,6 +226,12 @@ ObserverResult synthesizeApproximate(const RobotProblem& problem, const Matrix& 
   if (error.empty() && (random_starts < 1 || random_starts > 1000))
   {
     error = "random_starts must lie in [1, 1000]";
+  }
+  const Eigen::Index unknowns = p * n + p * r + problem.F_i.rows() * (p + r);
+  if (error.empty() && unknowns > APPROXIMATE_MAX_UNKNOWNS)
+  {
+    error = "too large for the dense bilinear solver (" + std::to_string(unknowns) + " unknowns, limit " +
+            std::to_string(APPROXIMATE_MAX_UNKNOWNS) + "); use the exact methods";
   }
   if (error.empty())
   {
@@ -258,11 +272,12 @@ ObserverResult synthesizeApproximate(const RobotProblem& problem, const Matrix& 
     x.k = kw.leftCols(p);
     x.w = kw.rightCols(r);
     Weights weights;
-    solve(problem, e, p_perp, weights, &x);
+    const double time_per_phase = APPROXIMATE_TIME_BUDGET_S / (2.0 * random_starts);
+    solve(problem, e, p_perp, weights, time_per_phase, &x);
     // Polish: no Tikhonov bias, and (20), (21) weighted by ||K|| since the error enters u_i through K.
     weights.k_regularisation = 0.0;
     weights.w20 = weights.w21 = std::max(1.0, x.k.norm());
-    const double cost = solve(problem, e, p_perp, weights, &x) / (weights.w20 * weights.w20);
+    const double cost = solve(problem, e, p_perp, weights, time_per_phase, &x) / (weights.w20 * weights.w20);
     if (x.l.allFinite() && x.g.allFinite() && x.k.allFinite() && x.w.allFinite() && cost < best_cost)
     {
       best_cost = cost;
