@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """Figures and summary of the main job, from the recorded bags (scripts/main_job.sh).
 
+  make_figures.py --results DIR --run SCENARIO:MODE:SECONDS [--run ...] [--captures NAME.png ...] [--short]
+
 Reads <bags>/<scenario>_<mode>.bag and <designs>/<scenario>.design.yaml (+ .report.txt), writes into <results>:
   fig2_trajectories_centralized.png, fig3_trajectories_decentralized.png   (paper_section4)
   fig4_states_centralized.png, fig5_states_decentralized.png               (theta_1, theta_2, h_1, h_2 against time)
@@ -10,7 +12,8 @@ Reads <bags>/<scenario>_<mode>.bag and <designs>/<scenario>.design.yaml (+ .repo
   summary.md, summary.json
 Everything is judged from the simulator's ground truth, as formation_control's system rostests do: the formation
 error is max(|h|, |theta_bar|) on ground-truth poses with the active shape and path segment.
-Time axes: simulated time since the first controller command (t = 0 where the paper's plots start).
+Time axes: simulated time since the first controller command for the paper's example (t = 0 where its plots
+start); the schedule's own clock (sim time) for scenarios with schedule events.
 """
 
 import argparse
@@ -615,8 +618,10 @@ def write_summary(path, runs, metrics, designs, figures, captures, args):
     lines = ["# Main job results", "",
              "Simulated formations (amigobot_sim, ground-truth poses for the broadcaster, no odometry noise, "
              "rate factor %s), judged from ground truth as the system rostests do: formation error = max(|h|, "
-             "|theta_bar|) with the active shape, tolerance %.2f m/rad. Times are simulated seconds since the first "
-             "controller command. The observer error is |z_i - L_i S|_inf with S from ground truth and L_i from the "
+             "|theta_bar|) with the active shape, tolerance %.2f m/rad. Times are simulated seconds: since the first "
+             "controller command for the paper's example (its plots start there), on the schedule's clock (sim time) "
+             "for scenarios with schedule events; convergence times count from each event (from the first command "
+             "for the first). The observer error is |z_i - L_i S|_inf with S from ground truth and L_i from the "
              "run's design file (the published z is the estimate for the next step, compared with S there)."
              % (args.rate_factor, TOLERANCE), ""]
     if args.short:
@@ -629,6 +634,18 @@ def write_summary(path, runs, metrics, designs, figures, captures, args):
         for r in range(len(columns[0])):
             lines.append("| %s | %s |" % (columns[0][r][0], " | ".join(col[r][1] for col in columns)))
         lines.append("")
+        if len(modes) == 2:
+            c, d = metrics[(scenario, "centralized")], metrics[(scenario, "decentralized")]
+            conv_c = max(w["convergence_time"] for w in c["windows"])
+            conv_d = max(w["convergence_time"] for w in d["windows"])
+            lines += ["Centralized beside decentralized: slowest convergence %s s vs %s s, final formation error %s vs "
+                      "%s, peak |v| %s vs %s m/s, peak |omega| %s vs %s rad/s, clamped %s vs %s s; the observers' "
+                      "error ends at %s." % (fmt(conv_c, 2), fmt(conv_d, 2), fmt(c["final_error"], 4),
+                                             fmt(d["final_error"], 4), fmt(c["peak_v"], 2), fmt(d["peak_v"], 2),
+                                             fmt(c["peak_omega"], 2), fmt(d["peak_omega"], 2),
+                                             fmt(c["clamp_time_any"], 2), fmt(d["clamp_time_any"], 2),
+                                             fmt(d["observer_error"]["final"], 6) if d["observer_error"] else "n/a"),
+                      ""]
         for mode in modes:
             lines.append("- %s: bag `%s`" % (mode, os.path.relpath(pair[mode].bag_path, os.path.dirname(path))))
         lines.append("")
@@ -641,7 +658,7 @@ def write_summary(path, runs, metrics, designs, figures, captures, args):
         lines += ["### %s" % scenario, "",
                   "Design `%s`: exact %s, spectral abscissa %s, observer orders %s." %
                   (os.path.relpath(design.path, os.path.dirname(path)), v.get("exact"),
-                   v.get("spectral_abscissa"), ", ".join("%s %d" % kv for kv in design.order.items())), ""]
+                   fmt(float(v.get("spectral_abscissa", float("nan"))), 4), ", ".join("%s %d" % kv for kv in design.order.items())), ""]
         if report:
             lines += ["```", report.rstrip(), "```", ""]
     with open(path + ".tmp", "w") as stream:
@@ -682,17 +699,20 @@ def main():
             parser.error("--run %s: expected SCENARIO:MODE:SECONDS" % spec)
         if mode not in MODES or not duration > 0.0:
             parser.error("--run %s: mode must be one of %s and SECONDS > 0" % (spec, ", ".join(MODES)))
-        if scenario not in designs:
-            design = Design(os.path.join(design_dir, scenario + ".design.yaml"))
-            report_path = os.path.join(design_dir, scenario + ".report.txt")
-            report = open(report_path).read() if os.path.exists(report_path) else ""
-            designs[scenario] = (design, report)
-        design = designs[scenario][0]
-        settle = float(design.scenario.get("settle_time", 0.0))
         bag = os.path.join(bags, "%s_%s.bag" % (scenario, mode))
-        run = Run(bag, design, mode, duration)
+        try:
+            if scenario not in designs:
+                design = Design(os.path.join(design_dir, scenario + ".design.yaml"))
+                report_path = os.path.join(design_dir, scenario + ".report.txt")
+                report = open(report_path).read() if os.path.exists(report_path) else ""
+                designs[scenario] = (design, report)
+            design = designs[scenario][0]
+            settle = float(design.scenario.get("settle_time", 0.0))
+            run = Run(bag, design, mode, duration)
+            metrics[(scenario, mode)] = run.metrics(settle)
+        except (OSError, KeyError, ValueError, RuntimeError, rosbag.ROSBagException, yaml.YAMLError) as error:
+            sys.exit("make_figures: run %s (bag %s): %s: %s" % (spec, bag, type(error).__name__, error))
         runs.setdefault(scenario, {})[mode] = run
-        metrics[(scenario, mode)] = run.metrics(settle)
         run.metrics_cache = metrics[(scenario, mode)]
         print("make_figures: %s %s: final formation error %.4f, convergence %s s" %
               (scenario, mode, metrics[(scenario, mode)]["final_error"],
@@ -719,8 +739,13 @@ def main():
         figures.append((name, "Figure 8, column -> circle -> line -> column, %s" % mode))
     fig_errors({(s, 0): pair for s, pair in runs.items()}, os.path.join(out, "formation_error.png"))
     figures.append(("formation_error.png", "formation and observer errors against time, every run"))
-    captures = [(os.path.basename(c), "offscreen rviz capture (robots, trails, desired slots) at the end of the run")
-                for c in args.captures]
+    captures = []
+    for c in args.captures:
+        what = "offscreen rviz capture (robots, trails, desired slots, path line) at the end of the run"
+        if os.path.basename(c).startswith("rviz_paper_section4"):
+            what += ("; robots drawn with a 0.8 m radius to be seen 30 m apart; the paper's shape has zero offsets, so the "
+                     "broadcaster draws both desired slots at the formation's reference point on the path line")
+        captures.append((os.path.basename(c), what))
     write_summary(os.path.join(out, "summary.md"), runs, metrics, designs, figures, captures, args)
     with open(os.path.join(out, "summary.json"), "w") as stream:
         json.dump({"%s/%s" % key: jsonable(m) for key, m in metrics.items()}, stream, indent=1, default=float)
