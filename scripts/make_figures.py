@@ -155,7 +155,7 @@ class Run:
         come a few tenths of a wall second (seconds of sim time at rate_factor 10) after it: when a robot's
         recorded ground truth starts after the controllers did, its path from the spec's initial pose (where it
         stood until then) is integrated from the inputs its controller applied (exact unicycle, each input held
-        to the next), and the mismatch at the first recorded pose is kept for the summary."""
+        to the next), and the mismatch at the first recorded pose is kept for the summary and spread over the gap."""
         initial = self.design.scenario.get("initial_poses") or []
         for i, robot in enumerate(self.design.robots):
             track = self.truth[robot]
@@ -183,6 +183,11 @@ class Run:
                 samples.append((t, x, y, theta))
             samples = np.array(samples)
             mismatch = math.hypot(samples[-1, 1] - track[0, 1], samples[-1, 2] - track[0, 2])
+            # Spread the mismatch (input timing, the simulator's acceleration limits) linearly over the gap, so
+            # that the path joins the first recorded pose.
+            share = (samples[:, 0] - samples[0, 0]) / max(samples[-1, 0] - samples[0, 0], 1e-9)
+            samples[:, 1:3] += np.outer(share, track[0, 1:3] - samples[-1, 1:3])
+            samples[:, 3] += share * math.remainder(track[0, 3] - samples[-1, 3], 2.0 * math.pi)
             self.truth[robot] = np.vstack([samples[:-1:10], track])
             self.reconstructed[robot] = (track[0, 0] - self.t0, mismatch)
 
