@@ -105,6 +105,8 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_executable_with_gtest(formation_checker test/system/formation_checker.cpp EXCLUDE_FROM_ALL)
     target_link_libraries(formation_checker ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
     add_dependencies(formation_checker ${${PROJECT_NAME}_EXPORTED_TARGETS})
+    # EXCLUDE_FROM_ALL keeps it out of the plain build; `catkin_make tests` (what ctest runs after) must build it.
+    add_dependencies(tests formation_checker)
     target_compile_options(formation_checker PRIVATE ${FC_WARNINGS})
     foreach(spec line2 paper_section4 switch3 turn5 wedge3)
       foreach(mode centralized decentralized)
