@@ -89,6 +89,17 @@ protected:
     subs_.push_back(nh_.subscribe("/diagnostics", 50, &FormationChecker::onDiagnostics, this));
   }
 
+  // The AsyncSpinner outlives the fixture: unsubscribe first (shutdown waits for a callback in progress), so no
+  // callback runs on members that are already destroyed.
+  void TearDown() override
+  {
+    for (auto& subscriber : subs_)
+    {
+      subscriber.shutdown();
+    }
+    relay_pub_.shutdown();
+  }
+
   void onPose(int i, const nav_msgs::Odometry::ConstPtr& m)
   {
     std::lock_guard<std::mutex> lock(mutex_);
