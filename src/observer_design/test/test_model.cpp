@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <complex>
+#include <vector>
+
 using observer_design::Matrix;
 
 namespace
@@ -94,4 +98,34 @@ int main(int argc, char** argv)
 {
   testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
+}
+
+TEST(PlatoonModel, StarTreeZerosFromTheSelectionShortcutMatchTheFullPencil)
+{
+  // Robot 0 is the hub: edges (0, j). Every C_i is a row selection, so computeInvariantZeros works on the
+  // N - 1 unmeasured headings only; AB08ND on the full (3N - 1)-state pencil must give the same zeros.
+  const int n_robots = 6;
+  std::vector<std::array<int, 2>> edges;
+  for (int j = 1; j < n_robots; ++j)
+  {
+    edges.push_back({0, j});
+  }
+  const observer_design::PlatoonModel model =
+      observer_design::buildPlatoonModel(observer_design::generatedPlatoonH(n_robots, edges, 0.2, 0.5), n_robots, 2.0);
+  for (int i = 0; i < n_robots; ++i)
+  {
+    const observer_design::ZerosResult reduced =
+        observer_design::computeInvariantZeros(model.A, model.otherInputs(i), model.C[i]);
+    const observer_design::ZerosResult full =
+        observer_design::computeInvariantZerosFullPencil(model.A, model.otherInputs(i), model.C[i]);
+    ASSERT_TRUE(reduced.ok && full.ok) << reduced.message << full.message;
+    ASSERT_EQ(full.zeros.size(), n_robots - 1) << "robot " << i;
+    ASSERT_EQ(reduced.zeros.size(), full.zeros.size()) << "robot " << i;
+    EXPECT_LT(observer_design::spectrumDistance(reduced.zeros, full.zeros), 1e-9) << "robot " << i;
+    EXPECT_LT(observer_design::spectrumDistance(
+                  reduced.zeros, observer_design::ComplexVector::Constant(n_robots - 1, std::complex<double>(-4, 0))),
+              1e-9)
+        << "robot " << i;
+    EXPECT_EQ(reduced.normal_rank, full.normal_rank) << "robot " << i;
+  }
 }

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <string>
 
 namespace observer_design
 {
@@ -215,6 +217,95 @@ TEST(InvariantZeros, ChainZerosHaveMultiplicityNMinusOne)
       EXPECT_LT(spectrumDistance(zeros, ComplexVector::Constant(robots - 1, Complex(-4, 0))), 1e-8);
     }
   }
+}
+
+/// The reduced (unmeasured-states) pencil used for a selection C against AB08ND on the full pencil.
+void expectSameZerosAsFullPencil(const Matrix& a, const Matrix& b, const Matrix& c, int expected_count,
+                                 const std::string& what)
+{
+  const ZerosResult reduced = computeInvariantZeros(a, b, c);
+  const ZerosResult full = computeInvariantZerosFullPencil(a, b, c);
+  ASSERT_TRUE(reduced.ok) << what << ": " << reduced.message;
+  ASSERT_TRUE(full.ok) << what << ": " << full.message;
+  ASSERT_EQ(full.zeros.size(), expected_count) << what;
+  ASSERT_EQ(reduced.zeros.size(), full.zeros.size()) << what;
+  EXPECT_LT(spectrumDistance(reduced.zeros, full.zeros), 1e-9) << what;
+  EXPECT_EQ(reduced.normal_rank, full.normal_rank) << what;
+}
+
+TEST(InvariantZeros, SelectionShortcutMatchesFullPencilOnPaperAndChains)
+{
+  const Plant plant = paperPlant();
+  for (int i = 0; i < 2; ++i)
+  {
+    expectSameZerosAsFullPencil(plant.A, plant.B[1 - i], plant.C[i], 1, "paper robot " + std::to_string(i));
+  }
+  for (int robots : {2, 3, 5, 8})
+  {
+    const Plant chain = chainPlant(robots);
+    for (int i = 0; i < robots; ++i)
+    {
+      const RobotProblem problem = chain.problem(static_cast<size_t>(i), Matrix::Zero(2 * robots, 3 * robots - 1));
+      const std::string what = std::to_string(robots) + " robots, robot " + std::to_string(i);
+      expectSameZerosAsFullPencil(problem.A, problem.B_rest, problem.C, robots - 1, what);
+      const ComplexVector zeros = invariantZeros(problem.A, problem.B_rest, problem.C);
+      EXPECT_LT(spectrumDistance(zeros, ComplexVector::Constant(robots - 1, Complex(-4, 0))), 1e-9) << what;
+    }
+  }
+}
+
+TEST(InvariantZeros, SelectionShortcutMatchesFullPencilOnRandomSystems)
+{
+  std::mt19937 generator(20261213);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const auto random = [&](int rows, int cols) {
+    Matrix out(rows, cols);
+    for (int j = 0; j < cols; ++j)
+    {
+      for (int i = 0; i < rows; ++i)
+      {
+        out(i, j) = normal(generator);
+      }
+    }
+    return out;
+  };
+  const int n = 7;
+  // Square (3 in, 3 out, C B invertible): n - 3 = 4 finite zeros. Rows select states 5, 1, 3 out of order,
+  // one with a non-unit gain.
+  Matrix c = Matrix::Zero(3, n);
+  c(0, 5) = 1.0;
+  c(1, 1) = -2.5;
+  c(2, 3) = 1.0;
+  for (int trial = 0; trial < 5; ++trial)
+  {
+    expectSameZerosAsFullPencil(random(n, n), random(n, 3), c, 4, "square trial " + std::to_string(trial));
+  }
+  // C B = 0 (inputs act on unmeasured states only) and fewer inputs than outputs: tall system, generically
+  // no zeros; 2 inputs, 2 outputs with C B = 0: relative degree 2 in each channel, n - 4 = 3 zeros.
+  Matrix b = random(n, 2);
+  b.row(5).setZero();
+  b.row(1).setZero();
+  b.row(3).setZero();
+  expectSameZerosAsFullPencil(random(n, n), b, c, 0, "tall, C B = 0");
+  const Matrix a = random(n, n);
+  expectSameZerosAsFullPencil(a, b, c.topRows(2), 3, "square, C B = 0");
+  // Every state measured: no finite zeros, normal rank = rank B.
+  const ZerosResult all = computeInvariantZeros(a, b, Matrix::Identity(n, n));
+  ASSERT_TRUE(all.ok) << all.message;
+  EXPECT_EQ(all.zeros.size(), 0);
+  EXPECT_EQ(all.normal_rank, 2);
+  // Not a selection (two non-zeros in a row, or the same state twice): the full pencil is used.
+  Matrix mixed = c;
+  mixed(0, 2) = 0.3;
+  expectSameZerosAsFullPencil(a, random(n, 3), mixed, 4, "general C");
+  Matrix repeated = c;
+  repeated(2, 3) = 0.0;
+  repeated(2, 5) = 1.0;
+  const ZerosResult twice = computeInvariantZeros(a, b, repeated);
+  const ZerosResult twice_full = computeInvariantZerosFullPencil(a, b, repeated);
+  ASSERT_TRUE(twice.ok && twice_full.ok);
+  EXPECT_EQ(twice.zeros.size(), twice_full.zeros.size());
+  EXPECT_LT(spectrumDistance(twice.zeros, twice_full.zeros), 1e-9);
 }
 
 TEST(InvariantZeros, RejectsBadInput)

@@ -63,8 +63,13 @@ struct ZerosResult
   int normal_rank = 0;  ///< normal rank of the transfer matrix C (sI - A)^-1 B
 };
 
-/// invariantZeros with input validation and a reason on failure.
+/// invariantZeros with input validation and a reason on failure. When C selects distinct states (one non-zero
+/// per row), AB08ND runs on the equivalent pencil of the unmeasured states only, (A22, B2, A12, B1) with
+/// feedthrough B1: same finite zeros and multiplicities, n - p instead of n states. Otherwise the full pencil.
 ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c);
+
+/// Reference path: AB08ND on the full (n + p) x (n + m) system pencil, whatever C is.
+ZerosResult computeInvariantZerosFullPencil(const Matrix& a, const Matrix& b, const Matrix& c);
 
 /// Decentralised fixed modes of (A, {B_i}, {C_i}) among the eigenvalues of A.
 /// N <= 12: Anderson-Clements rank test over all partitions; beyond: random block-diagonal output feedback.

@@ -491,20 +491,12 @@ FeedbackResult placePoles(const Matrix& a, const Matrix& b, const ComplexVector&
   return result;
 }
 
-ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
+namespace
+{
+/// AB08ND on the full system pencil [sI - A, -B; C, D] (inputs already validated; D is p x m).
+ZerosResult zerosOfSystemPencil(const Matrix& a, const Matrix& b, const Matrix& c, const Matrix& d)
 {
   ZerosResult result;
-  if (a.rows() != a.cols() || b.rows() != a.rows() || c.cols() != a.rows())
-  {
-    result.message =
-        "invariant zeros: inconsistent sizes A " + sizeText(a) + ", B " + sizeText(b) + ", C " + sizeText(c);
-    return result;
-  }
-  if (!a.allFinite() || !b.allFinite() || !c.allFinite())
-  {
-    result.message = "invariant zeros: A, B or C contains NaN or Inf";
-    return result;
-  }
   const int n = static_cast<int>(a.rows()), m = static_cast<int>(b.cols()), p = static_cast<int>(c.rows());
   result.ok = true;
   if (n == 0)
@@ -515,7 +507,7 @@ ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix
   const int lda = n, ldb = n, ldc = std::max(1, p), ldd = std::max(1, p);
   const int ldaf = n + s, ldbf = n + p;
   std::vector<double> a_f = fortranArray(a, lda, n), b_f = fortranArray(b, ldb, m), c_f = fortranArray(c, ldc, n);
-  std::vector<double> d_f(static_cast<size_t>(ldd * std::max(1, m)), 0.0);
+  std::vector<double> d_f = fortranArray(d, ldd, m);
   std::vector<double> af(static_cast<size_t>(ldaf * (n + s))), bf(static_cast<size_t>(ldbf * (n + m)));
   std::vector<int> infz(static_cast<size_t>(n + 1)), kronr(static_cast<size_t>(std::max(n, m) + 1)),
       kronl(static_cast<size_t>(std::max(n, p) + 1)), iwork(static_cast<size_t>(s + 1));
@@ -558,6 +550,124 @@ ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix
   }
   result.zeros = sortedSpectrum(z);
   return result;
+}
+
+/// Column of the single non-zero entry of each row of C, or an empty vector when C is not a selection of
+/// distinct states (a row with zero or several non-zero entries, or two rows on the same state).
+std::vector<int> selectedStates(const Matrix& c)
+{
+  std::vector<int> columns;
+  std::vector<bool> used(static_cast<size_t>(c.cols()), false);
+  for (Eigen::Index i = 0; i < c.rows(); ++i)
+  {
+    int column = -1;
+    for (Eigen::Index j = 0; j < c.cols(); ++j)
+    {
+      if (c(i, j) != 0.0)
+      {
+        if (column >= 0)
+        {
+          return {};
+        }
+        column = static_cast<int>(j);
+      }
+    }
+    if (column < 0 || used[static_cast<size_t>(column)])
+    {
+      return {};
+    }
+    used[static_cast<size_t>(column)] = true;
+    columns.push_back(column);
+  }
+  return columns;
+}
+
+std::string zerosInputError(const Matrix& a, const Matrix& b, const Matrix& c)
+{
+  if (a.rows() != a.cols() || b.rows() != a.rows() || c.cols() != a.rows())
+  {
+    return "invariant zeros: inconsistent sizes A " + sizeText(a) + ", B " + sizeText(b) + ", C " + sizeText(c);
+  }
+  if (!a.allFinite() || !b.allFinite() || !c.allFinite())
+  {
+    return "invariant zeros: A, B or C contains NaN or Inf";
+  }
+  return "";
+}
+}  // namespace
+
+ZerosResult computeInvariantZerosFullPencil(const Matrix& a, const Matrix& b, const Matrix& c)
+{
+  ZerosResult result;
+  result.message = zerosInputError(a, b, c);
+  if (!result.message.empty())
+  {
+    return result;
+  }
+  return zerosOfSystemPencil(a, b, c, Matrix::Zero(c.rows(), b.cols()));
+}
+
+ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
+{
+  ZerosResult result;
+  result.message = zerosInputError(a, b, c);
+  if (!result.message.empty())
+  {
+    return result;
+  }
+  const std::vector<int> measured = selectedStates(c);
+  if (measured.empty())
+  {
+    return zerosOfSystemPencil(a, b, c, Matrix::Zero(c.rows(), b.cols()));
+  }
+  // C = diag(c_j) [x1 rows] with x1 the measured and x2 the unmeasured states. In the system pencil
+  //   [sI - A11, -A12, -B1; -A21, sI - A22, -B2; diag(c), 0, 0]
+  // the (unimodular) row operations with the block diag(c) clear the whole first column, so the pencil is
+  // equivalent to diag(I, [sI - A22, -B2; A12, B1]): same finite zeros with the same multiplicities (Smith
+  // form) and the same normal rank of the transfer matrix. Zero dynamics: y = 0 forces x1 = 0, hence A21 and
+  // A11 drop out. AB08ND then works on n - p states instead of n.
+  const Eigen::Index n = a.rows();
+  std::vector<bool> is_measured(static_cast<size_t>(n), false);
+  for (int column : measured)
+  {
+    is_measured[static_cast<size_t>(column)] = true;
+  }
+  std::vector<Eigen::Index> unmeasured;
+  for (Eigen::Index j = 0; j < n; ++j)
+  {
+    if (!is_measured[static_cast<size_t>(j)])
+    {
+      unmeasured.push_back(j);
+    }
+  }
+  const Eigen::Index n2 = static_cast<Eigen::Index>(unmeasured.size()), p = c.rows(), m = b.cols();
+  Matrix a22(n2, n2), b2(n2, m), a12(p, n2), b1(p, m);
+  for (Eigen::Index i = 0; i < n2; ++i)
+  {
+    for (Eigen::Index j = 0; j < n2; ++j)
+    {
+      a22(i, j) = a(unmeasured[static_cast<size_t>(i)], unmeasured[static_cast<size_t>(j)]);
+    }
+    b2.row(i) = b.row(unmeasured[static_cast<size_t>(i)]);
+  }
+  for (Eigen::Index i = 0; i < p; ++i)
+  {
+    const Eigen::Index state = measured[static_cast<size_t>(i)];
+    for (Eigen::Index j = 0; j < n2; ++j)
+    {
+      a12(i, j) = a(state, unmeasured[static_cast<size_t>(j)]);
+    }
+    b1.row(i) = b.row(state);
+  }
+  if (n2 == 0)
+  {
+    // The reduced pencil is the constant matrix B1: no finite zeros; the transfer matrix is C (sI - A)^-1 B.
+    result.ok = true;
+    result.message.clear();
+    result.normal_rank = m == 0 || p == 0 ? 0 : numericalRank(b1);
+    return result;
+  }
+  return zerosOfSystemPencil(a22, b2, a12, b1);
 }
 
 ComplexVector invariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
