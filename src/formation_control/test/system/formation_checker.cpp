@@ -409,7 +409,23 @@ protected:
 
 TEST_F(FormationChecker, Run)
 {
-  double until = duration_;
+  // The simulated clock runs while the nodes load (several seconds of sim time at 10x on a busy machine), so
+  // the scenario's duration counts from when every controller runs, as the first window's start does.
+  double all_running = -1.0;
+  while (ros::ok() && all_running < 0.0 && runUntil(ros::Time::now().toSec() + 0.1))
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    all_running = *std::max_element(first_running_.begin(), first_running_.end());
+    if (*std::min_element(first_running_.begin(), first_running_.end()) < 0.0)
+    {
+      all_running = -1.0;
+    }
+    if (ros::Time::now().toSec() > 60.0)
+    {
+      break;  // judged below: a controller that never ran leaves no settled samples
+    }
+  }
+  double until = std::max(all_running, 0.0) + duration_;
   if (check_ == "kill")
   {
     ASSERT_TRUE(runUntil(kill_at_)) << "the simulated clock stopped";
