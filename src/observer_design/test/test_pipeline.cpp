@@ -232,10 +232,12 @@ TEST(Infeasible, ExpectedPolesThatDoNotMatchAreAnError)
   EXPECT_NEAR(outcome.expected_poles_distance, 0.1, 1e-3);
 }
 
-TEST(Infeasible, PapersFunctionsForThreeRobotsHaveNoExactObserver)
+namespace
 {
-  // x-differences and a y-sum only (observer_math.md 3.2): rank(C_i B_ri) < rank(B_ri), so no exact observer.
-  const std::string text = R"(
+// The paper's kind of functions (x-differences and a y-sum only) for three robots, observer_math.md 3.2.
+std::string paperLikeThreeRobotSpec(const std::string& observer_method)
+{
+  return R"(
 name: paper_like3
 robots: [robot1, robot2, robot3]
 nominal_speed: 2.0
@@ -245,8 +247,15 @@ platoon_functions:
       [0, 0, 0, 1, 1, 1, 0.5, 0.5, 0.5]]
 shapes: {s: [[0, 0], [0, 0], [0, 0]]}
 controller: {method: lqr}
-observer: {method: exact}
-)";
+observer: {method: )" +
+         observer_method + "}\n";
+}
+}  // namespace
+
+TEST(Infeasible, PapersFunctionsForThreeRobotsHaveNoExactObserver)
+{
+  // x-differences and a y-sum only (observer_math.md 3.2): rank(C_i B_ri) < rank(B_ri), so no exact observer.
+  const std::string text = paperLikeThreeRobotSpec("exact");
   const DesignOutcome exact = designFormation(specFromText(text));
   EXPECT_EQ(exact.status, DesignStatus::INFEASIBLE);
   EXPECT_NE(exact.reason.find("no observer"), std::string::npos) << exact.reason;
@@ -262,18 +271,7 @@ TEST(Fallback, AutoFallsBackToAStableApproximateDesignWhenNoExactOneExists)
 {
   // The same paper-like functions for N = 3 with method auto: robots 1 and 3 have no exact observer, the
   // Ceres design is approximate but the closed loop is stable (observer_math.md 3.2: max Re -0.908).
-  const std::string text = R"(
-name: paper_like3
-robots: [robot1, robot2, robot3]
-nominal_speed: 2.0
-platoon_functions:
-  H: [[1, -1, 0, 0, 0, 0, 0.2, -0.2, 0],
-      [0, 1, -1, 0, 0, 0, 0, 0.2, -0.2],
-      [0, 0, 0, 1, 1, 1, 0.5, 0.5, 0.5]]
-shapes: {s: [[0, 0], [0, 0], [0, 0]]}
-controller: {method: lqr}
-observer: {method: auto}
-)";
+  const std::string text = paperLikeThreeRobotSpec("auto");
   const DesignOutcome outcome = designFormation(specFromText(text));
   ASSERT_EQ(outcome.status, DesignStatus::SUCCESS) << outcome.reason;
   EXPECT_FALSE(outcome.design.verification.exact);
