@@ -21,11 +21,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
   uint64_t delivered = 0;
   auto handler = [&delivered](const protocol::PacketView& p) {
     ++delivered;
-    // Every delivered packet must re-encode to a frame with the same checksum (i.e. it really was valid).
-    const Bytes rebuilt = protocol::buildPacket(p.type, p.payload, p.size);
-    if (rebuilt.size() != p.size + 6)
+    // Every delivered packet must re-encode to a frame of the same size. Only frames within the limit for
+    // packets we build are re-encoded: a robot may send up to 258 bytes, more than a client may (200).
+    if (protocol::FRAME_HEADER_BYTES + 1 + p.size + protocol::CHECKSUM_BYTES <= protocol::MAX_BUILT_PACKET_BYTES)
     {
-      std::abort();
+      const Bytes rebuilt = protocol::buildPacket(p.type, p.payload, p.size);
+      if (rebuilt.size() != p.size + 6)
+      {
+        std::abort();
+      }
     }
     std::string error;
     SipData sip;
