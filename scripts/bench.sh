@@ -19,5 +19,8 @@ section "amigobot_driver: parser throughput, command-to-wire latency, CPU at the
 rosrun amigobot_driver amigobot_driver_benchmark
 roslaunch amigobot_driver benchmark.launch
 
+section "formation_control: design file: whole design_formation process, size, controller ready time"
+bash src/formation_control/bench/bench_design_file.sh
+
 section "formation_control: step cost, broadcast-to-cmd_vel latency, system real-time factor"
 bash src/formation_control/bench/bench_system.sh

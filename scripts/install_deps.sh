@@ -7,7 +7,9 @@ export DEBIAN_FRONTEND=noninteractive
 
 PACKAGES=(
   # toolchain and tests
-  build-essential cmake libgtest-dev libgmock-dev clang libclang-rt-14-dev clang-format clang-tidy
+  build-essential cmake ccache libgtest-dev libgmock-dev clang libclang-rt-14-dev clang-format clang-tidy
+  # lint of the scripts
+  shellcheck flake8
   # Debian's own ROS 1
   ros-base ros-base-dev rosbash catkin-lint
   python3-rostest python3-roslaunch python3-rosbag python3-rosnode python3-rostopic python3-rosservice

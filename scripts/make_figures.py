@@ -30,6 +30,9 @@ import numpy as np  # noqa: E402
 import rosbag  # noqa: E402
 import yaml  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from design_file import Design  # noqa: E402
+
 TOLERANCE = 0.05  # [m, rad] formation tolerance of the system rostests (test/formation.test)
 MODES = ("centralized", "decentralized")
 ROBOT_COLOURS = ["tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange"]
@@ -43,46 +46,6 @@ def wrap(angle):
 
 def yaw_of(q):
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-class Design:
-    """The parts of a design file (docs/design_file.md) the figures need."""
-
-    def __init__(self, path):
-        with open(path) as stream:
-            doc = yaml.safe_load(stream)
-        self.path = path
-        self.name = doc["name"]
-        self.robots = list(doc["robots"])
-        self.nominal_speed = float(doc["nominal_speed"])
-        self.H = np.array(doc["platoon_functions"]["H"], dtype=float)
-        self.shapes = {name: np.array(offsets, dtype=float) for name, offsets in doc["shapes"].items()}
-        self.limits = {key: float(value) for key, value in doc["limits"].items()}
-        self.states = list(doc["states"])
-        n = len(self.states)
-        self.L = {}
-        self.order = {}
-        for robot in self.robots:
-            observer = doc["observers"][robot]
-            order = int(observer["order"])
-            self.order[robot] = order
-            self.L[robot] = np.array(observer["L"], dtype=float).reshape(order, n) if order > 0 else np.zeros((0, n))
-        self.scenario = doc.get("scenario", {}) or {}
-        self.verification = doc.get("verification", {}) or {}
-        if self.H.shape[1] != 3 * len(self.robots):
-            raise ValueError("%s: H has %d columns, expected 3N = %d" % (path, self.H.shape[1], 3 * len(self.robots)))
-
-    def evaluate(self, shape, heading, point, x, y, theta):
-        """Platoon functions on poses (arrays over samples x robots): returns (theta_bar, h, xi, eta)."""
-        offsets = self.shapes[shape]
-        c, s = math.cos(heading), math.sin(heading)
-        dx, dy = x - point[0], y - point[1]
-        xi = c * dx + s * dy
-        eta = -s * dx + c * dy
-        theta_bar = wrap(theta - heading)
-        errors = np.concatenate([xi - offsets[:, 0], eta - offsets[:, 1], theta_bar], axis=-1)
-        h = errors @ self.H.T
-        return theta_bar, h, xi, eta
 
 
 class Run:

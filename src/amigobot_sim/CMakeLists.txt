@@ -6,6 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs
+  formation_design
   geometry_msgs
   message_generation
   nav_msgs
@@ -33,6 +34,7 @@ catkin_package(
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
   CATKIN_DEPENDS
     diagnostic_msgs
+    formation_design
     geometry_msgs
     message_runtime
     nav_msgs
@@ -61,7 +63,7 @@ add_library(${PROJECT_NAME}_core
   src/core/sonar.cpp
   src/core/world.cpp
 )
-target_link_libraries(${PROJECT_NAME}_core PUBLIC mrpt::maps yaml-cpp)
+target_link_libraries(${PROJECT_NAME}_core PUBLIC mrpt::maps ${formation_design_LIBRARIES} yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${OWN_WARNINGS})
 
 # Thin ROS shell: the SimulatorRos class and its nodelet (library), the node, and the benchmark.

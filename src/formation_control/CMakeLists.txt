@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs tf2_ros
+  diagnostic_msgs formation_design geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs tf2_ros
   visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -17,7 +17,7 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs
+  CATKIN_DEPENDS diagnostic_msgs formation_design geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs
     tf2_ros visualization_msgs
   DEPENDS EIGEN3 YAML_CPP
 )
@@ -34,7 +34,7 @@ add_library(${PROJECT_NAME}_core
   src/core/observer_controller.cpp
   src/core/platoon_functions.cpp
 )
-target_link_libraries(${PROJECT_NAME}_core yaml-cpp)
+target_link_libraries(${PROJECT_NAME}_core ${formation_design_LIBRARIES} yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
 
 # Thin ROS shell: the four components, as nodelets (one library) and as nodes (one small main each).
@@ -63,13 +63,18 @@ add_executable(bench_step_cost bench/bench_step_cost.cpp)
 target_link_libraries(bench_step_cost ${PROJECT_NAME}_core)
 target_compile_options(bench_step_cost PRIVATE ${FC_WARNINGS})
 
+# Benchmark: from design text to a ready controller, per robot (bench/bench_design_file.sh runs it).
+add_executable(bench_design_load bench/bench_design_load.cpp)
+target_link_libraries(bench_design_load ${PROJECT_NAME}_core)
+target_compile_options(bench_design_load PRIVATE ${FC_WARNINGS})
+
 # Benchmark nodelet: broadcast-to-cmd_vel latency inside one manager (bench/latency.launch).
 add_library(${PROJECT_NAME}_bench bench/latency_probe.cpp)
 target_link_libraries(${PROJECT_NAME}_bench ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_bench ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 target_compile_options(${PROJECT_NAME}_bench PRIVATE ${FC_WARNINGS})
 
-install(TARGETS bench_step_cost centralized_controller ${PROJECT_NAME}_bench ${PROJECT_NAME}_core ${PROJECT_NAME}_ros formation_sequencer
+install(TARGETS bench_design_load bench_step_cost centralized_controller ${PROJECT_NAME}_bench ${PROJECT_NAME}_core ${PROJECT_NAME}_ros formation_sequencer
   observer_controller platoon_broadcaster spawn_controllers
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -80,7 +85,7 @@ install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION
 install(FILES bench/latency.launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bench)
 catkin_install_python(PROGRAMS bench/measure_rtf.py bench/perturbation_benchmark.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS bench/bench_design_file.sh bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -101,6 +106,17 @@ if(CATKIN_ENABLE_TESTING)
   set(FC_SYSTEM_TEST_DIR "${PROJECT_SOURCE_DIR}/../../test")
   if(EXISTS "${FC_SYSTEM_TEST_DIR}/formation.test" AND EXISTS "${PROJECT_SOURCE_DIR}/../amigobot_sim/package.xml"
      AND EXISTS "${PROJECT_SOURCE_DIR}/../observer_design/src/cli/design_formation_main.cpp")
+    # The design file across packages: design_formation writes it, the runtime and the Python reader read it.
+    catkin_add_gtest(test_design_readers test/system/test_design_readers.cpp)
+    target_link_libraries(test_design_readers ${PROJECT_NAME}_core yaml-cpp)
+    add_dependencies(test_design_readers design_formation design_file_dump)
+    target_compile_definitions(test_design_readers PRIVATE
+      SCENARIO_DIR="${PROJECT_SOURCE_DIR}/../../scenarios"
+      DESIGN_FORMATION_BIN="$<TARGET_FILE:design_formation>"
+      DESIGN_FILE_DUMP_BIN="$<TARGET_FILE:design_file_dump>"
+      PYTHON_READER="${PROJECT_SOURCE_DIR}/../../scripts/design_file.py")
+    target_compile_options(test_design_readers PRIVATE ${FC_WARNINGS})
+
     # The checker node of those tests (judges from ground truth).
     catkin_add_executable_with_gtest(formation_checker test/system/formation_checker.cpp EXCLUDE_FROM_ALL)
     target_link_libraries(formation_checker ${PROJECT_NAME}_ros ${catkin_LIBRARIES})

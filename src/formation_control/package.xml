@@ -15,6 +15,7 @@
   <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
 
+  <depend>formation_design</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
   <depend>roscpp</depend>

@@ -4,7 +4,7 @@ project(observer_design)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS formation_design)
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -15,6 +15,7 @@ find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_numerics
+  CATKIN_DEPENDS formation_design
   DEPENDS EIGEN3
 )
 
@@ -24,15 +25,14 @@ include(cmake/numerics.cmake)
 # Spec parsing, model building, design pipeline, given-observer check, report, design file I/O, CLI logic.
 add_library(${PROJECT_NAME}_core
   src/core/cli.cpp
-  src/core/design_file.cpp
   src/core/given_check.cpp
   src/core/model.cpp
   src/core/pipeline.cpp
   src/core/spec.cpp
   src/core/yaml_reader.cpp
 )
-target_include_directories(${PROJECT_NAME}_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(${PROJECT_NAME}_core PUBLIC ${PROJECT_NAME}_numerics PRIVATE ${YAML_CPP_LIBRARIES})
+target_include_directories(${PROJECT_NAME}_core PUBLIC include ${EIGEN3_INCLUDE_DIR} ${catkin_INCLUDE_DIRS})
+target_link_libraries(${PROJECT_NAME}_core PUBLIC ${PROJECT_NAME}_numerics ${formation_design_LIBRARIES} PRIVATE ${YAML_CPP_LIBRARIES})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra -Werror)
 
 # The CLI; in devel space rosrun finds it in devel/lib/observer_design.
@@ -65,10 +65,6 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_model ${PROJECT_NAME}_core)
   target_compile_definitions(test_model PRIVATE SCENARIO_DIR="${OBSERVER_DESIGN_SCENARIO_DIR}")
   target_compile_options(test_model PRIVATE -Wall -Wextra -Werror)
-
-  catkin_add_gtest(test_design_file test/test_design_file.cpp)
-  target_link_libraries(test_design_file ${PROJECT_NAME}_core)
-  target_compile_options(test_design_file PRIVATE -Wall -Wextra -Werror)
 
   catkin_add_gtest(test_pipeline test/test_pipeline.cpp)
   target_link_libraries(test_pipeline ${PROJECT_NAME}_core)

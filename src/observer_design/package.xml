@@ -10,6 +10,7 @@
   <license>BSD</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>formation_design</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
   <depend>ceres-solver</depend>

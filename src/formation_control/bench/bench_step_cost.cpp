@@ -35,12 +35,11 @@ Design chainDesign(int robot_count, std::mt19937* rng)
   }
   Matrix h_eta(robot_count, robot_count);
   h_eta << d, Matrix::Ones(1, robot_count);
-  design.H = Matrix::Zero(k, 3 * robot_count);
-  design.H.block(0, 0, robot_count - 1, robot_count) = d;
-  design.H.block(robot_count - 1, robot_count, robot_count, robot_count) = h_eta;
-  design.H.block(robot_count - 1, 2 * robot_count, robot_count, robot_count) = beta * h_eta;
-  design.shapes["line"] = Matrix::Zero(robot_count, 2);
-  design.shape_names = {"line"};
+  design.platoon_functions.H = Matrix::Zero(k, 3 * robot_count);
+  design.platoon_functions.H.block(0, 0, robot_count - 1, robot_count) = d;
+  design.platoon_functions.H.block(robot_count - 1, robot_count, robot_count, robot_count) = h_eta;
+  design.platoon_functions.H.block(robot_count - 1, 2 * robot_count, robot_count, robot_count) = beta * h_eta;
+  design.shapes.push_back({"line", Matrix::Zero(robot_count, 2)});
   design.A = Matrix::Zero(n, n);
   design.A.block(2 * robot_count - 1, 0, robot_count, robot_count) = a * h_eta;
   std::normal_distribution<double> normal(0.0, 0.3);
@@ -123,7 +122,7 @@ int main()
     }
     const double eval_us = microsecondsPerCall(
         [&]() {
-          sink += formation_control::evaluatePlatoon(design.H, design.shapes.at("line"),
+          sink += formation_control::evaluatePlatoon(design.H(), design.shapeOffsets("line"),
                                                      formation_control::PathSegment{0.3, 0.0, 0.0}, poses)
                       .h(0);
         },

@@ -91,7 +91,7 @@ class LatencyProbeNodelet : public nodelet::Nodelet
     }
     PlatoonState::Ptr state(new PlatoonState);
     state->header.stamp = ros::Time::now();
-    state->shape = design_.shape_names.front();
+    state->shape = design_.shapes.front().name;
     state->robots = design_.robots;
     state->theta_bar.assign(design_.robotCount(), 0.0);
     state->h.assign(design_.functionCount(), 0.01);

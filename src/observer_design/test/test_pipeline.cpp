@@ -88,7 +88,7 @@ TEST(PaperSectionFour, ExactObserversSitAtTheInvariantZeroMinusFour)
   // The design carries the spec's scenario and all four limits.
   EXPECT_NE(outcome.design.scenario_yaml.find("initial_poses"), std::string::npos);
   EXPECT_EQ(outcome.design.limits.max_angular_acceleration, 1000.0);
-  const Design back = parseDesign(designToYaml(outcome.design));
+  const Design back = parseDesign(writeDesign(outcome.design));
   EXPECT_EQ(back.F, outcome.design.F);
   EXPECT_EQ(back.observers[1].L, outcome.design.observers[1].L);
 }

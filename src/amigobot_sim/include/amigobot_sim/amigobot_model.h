@@ -7,20 +7,17 @@
 
 #include "amigobot_sim/geometry.h"
 
+#include <formation_design/types.h>
+
 namespace amigobot_sim
 {
 constexpr double AMIGOBOT_RADIUS = 0.18;  ///< swing radius [m], used for collisions and sonar echoes
 constexpr int AMIGOBOT_SONAR_COUNT = 8;
 constexpr double AMIGOBOT_SONAR_MAX_RANGE = 5.0;  ///< ARIA ArSonarDevice max range [m]
 
-/// Velocity and acceleration limits (defaults: AmigoBot absolute maxima, ARIA's fallback accelerations).
-struct MotionLimits
-{
-  double max_linear_speed{1.0};                    ///< m/s
-  double max_angular_speed{300.0 * M_PI / 180.0};  ///< rad/s
-  double max_linear_acceleration{0.3};             ///< m/s^2
-  double max_angular_acceleration{1.75};           ///< rad/s^2 (100 deg/s^2)
-};
+/// Velocity and acceleration limits: the one definition shared with the design and the controllers
+/// (defaults: AmigoBot absolute maxima, ARIA's fallback accelerations).
+using MotionLimits = formation_design::Limits;
 
 /// Transducer poses of the classic AmigoBot (amigo.p SonarUnit lines), in base_link: x, y [m], heading [rad].
 inline std::array<Pose2D, AMIGOBOT_SONAR_COUNT> amigobotSonarPoses()

@@ -1,5 +1,5 @@
-// Reads what the simulator needs from a formation spec (DESIGN.md section 4): `robots`, `limits` and
-// `scenario.initial_poses`. Everything else in the spec belongs to observer_design and is ignored here.
+// Reads what the simulator needs from a formation spec or design (docs/spec_format.md): `robots`, `limits`
+// and `scenario.initial_poses`, through formation_design's reader. Everything else is ignored here.
 #ifndef AMIGOBOT_SIM_SCENARIO_H
 #define AMIGOBOT_SIM_SCENARIO_H
 

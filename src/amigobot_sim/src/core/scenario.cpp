@@ -5,7 +5,7 @@
 #include <set>
 #include <stdexcept>
 
-#include <yaml-cpp/yaml.h>
+#include <formation_design/design_file.h>
 
 namespace amigobot_sim
 {
@@ -62,92 +62,26 @@ std::vector<RobotSpec> makeRobotSpecs(const std::vector<std::string>& names,
 
 Scenario loadScenarioFile(const std::string& path, const MotionLimits& defaults)
 {
-  YAML::Node root;
-  try
-  {
-    root = YAML::LoadFile(path);
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw std::runtime_error("cannot read scenario file '" + path + "': " + e.what());
-  }
+  // The one reader of what specs and designs share (formation_design); the simulator needs poses.
+  const formation_design::FormationBasics basics = formation_design::loadFormationBasics(path, defaults);
   const std::string where = "scenario file '" + path + "': ";
-  if (!root.IsMap())
+  if (basics.scenario.initial_poses.empty())
   {
-    throw std::runtime_error(where + "must be a YAML map (a formation spec)");
+    throw std::runtime_error(where + "'scenario.initial_poses' must be a list of [x, y, theta], one per robot " +
+                             "(docs/spec_format.md)");
+  }
+  std::vector<std::vector<double>> poses;
+  for (const auto& pose : basics.scenario.initial_poses)
+  {
+    poses.push_back({pose.x, pose.y, pose.theta});
   }
   Scenario scenario;
-  scenario.limits = defaults;
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> poses;
+  scenario.limits = basics.limits;
   try
   {
-    if (!root["robots"] || !root["robots"].IsSequence())
-    {
-      throw std::runtime_error("'robots' must be a list of names");
-    }
-    for (const auto& name : root["robots"])
-    {
-      names.push_back(name.as<std::string>());
-    }
-    const YAML::Node initial = root["scenario"] ? root["scenario"]["initial_poses"] : YAML::Node();
-    if (!initial || !initial.IsSequence())
-    {
-      throw std::runtime_error("'scenario.initial_poses' must be a list of [x, y, theta], one per robot");
-    }
-    for (size_t i = 0; i < initial.size(); ++i)
-    {
-      if (!initial[i].IsSequence())
-      {
-        throw std::runtime_error("'scenario.initial_poses[" + std::to_string(i) + "]' must be [x, y, theta]");
-      }
-      poses.push_back(initial[i].as<std::vector<double>>());
-    }
-    if (const YAML::Node limits = root["limits"])
-    {
-      if (!limits.IsMap())
-      {
-        throw std::runtime_error("'limits' must be a map");
-      }
-      for (const auto& entry : limits)
-      {
-        const std::string key = entry.first.as<std::string>();
-        const double value = entry.second.as<double>();
-        if (!(value > 0.0) || !std::isfinite(value))
-        {
-          throw std::runtime_error("'limits." + key + "' must be a positive number");
-        }
-        if (key == "max_linear_speed")
-        {
-          scenario.limits.max_linear_speed = value;
-        }
-        else if (key == "max_angular_speed")
-        {
-          scenario.limits.max_angular_speed = value;
-        }
-        else if (key == "max_linear_acceleration")
-        {
-          scenario.limits.max_linear_acceleration = value;
-        }
-        else if (key == "max_angular_acceleration")
-        {
-          scenario.limits.max_angular_acceleration = value;
-        }
-        else
-        {
-          throw std::runtime_error("unknown key 'limits." + key +
-                                   "' (expected max_linear_speed, max_angular_speed, max_linear_acceleration, "
-                                   "max_angular_acceleration)");
-        }
-      }
-    }
-    scenario.robots = makeRobotSpecs(names, poses);
+    scenario.robots = makeRobotSpecs(basics.robots, poses);
   }
-  catch (const YAML::Exception& e)
-  {
-    throw std::runtime_error(where + e.what());
-  }
-  catch (const std::exception& e)
+  catch (const std::invalid_argument& e)
   {
     throw std::runtime_error(where + e.what());
   }

@@ -63,6 +63,11 @@ ObserverController::ObserverController(const Design& design, int robot_index)
   {
     throw std::invalid_argument("ObserverController: robot index out of range");
   }
+  if (design.robot_block_loaded.size() == design.robots.size() && !design.robot_block_loaded[robot_index])
+  {
+    throw std::invalid_argument("ObserverController: the design's block of robot '" + design.robots[robot_index] +
+                                "' was not read");
+  }
   robot_ = design.robots[robot_index];
   robot_count_ = design.robotCount();
   measurement_count_ = design.measurementCount();

@@ -66,7 +66,7 @@ void formationReferencePoint(const Matrix& offsets, const PathSegment& segment, 
 bool applyFormationEvent(const Design& design, const FormationEvent& event, const std::vector<Pose2D>& poses,
                          FormationState* state, EventJump* jump, std::string* error)
 {
-  if (!event.shape.empty() && !design.shapes.count(event.shape))
+  if (!event.shape.empty() && !design.hasShape(event.shape))
   {
     *error = "unknown shape '" + event.shape + "'";
     return false;
@@ -81,8 +81,8 @@ bool applyFormationEvent(const Design& design, const FormationEvent& event, cons
     *error = "need one pose per robot";
     return false;
   }
-  const Matrix& old_offsets = design.shapes.at(state->shape);
-  const PlatoonEvaluation before = evaluatePlatoon(design.H, old_offsets, state->segment, poses);
+  const Matrix& old_offsets = design.shapeOffsets(state->shape);
+  const PlatoonEvaluation before = evaluatePlatoon(design.H(), old_offsets, state->segment, poses);
   FormationState next = *state;
   if (!event.shape.empty())
   {
@@ -96,7 +96,7 @@ bool applyFormationEvent(const Design& design, const FormationEvent& event, cons
     next.segment.heading = event.heading;
   }
   next.event_id = state->event_id + 1;
-  const PlatoonEvaluation after = evaluatePlatoon(design.H, design.shapes.at(next.shape), next.segment, poses);
+  const PlatoonEvaluation after = evaluatePlatoon(design.H(), design.shapeOffsets(next.shape), next.segment, poses);
   jump->h = after.h - before.h;
   jump->heading_change = wrapAngle(next.segment.heading - state->segment.heading);
   *state = next;

@@ -12,20 +12,20 @@ bool getStringParam(const ros::NodeHandle& pnh, const std::string& name, std::st
 }
 }  // namespace
 
-Design loadDesignParameter(const ros::NodeHandle& pnh)
+Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& options)
 {
   Design design;
   std::string error, text, path;
   if (getStringParam(pnh, "design_yaml", &text))
   {
-    if (!parseDesign(text, &design, &error))
+    if (!parseDesign(text, &design, &error, options))
     {
       throw ConfigurationError("parameter design_yaml: " + error);
     }
   }
   else if (getStringParam(pnh, "design", &path))
   {
-    if (!loadDesignFile(path, &design, &error))
+    if (!loadDesignFile(path, &design, &error, options))
     {
       throw ConfigurationError("parameter design: " + error);
     }

@@ -43,7 +43,7 @@ void FormationSequencer::onTimer(const ros::TimerEvent&)
 
 bool FormationSequencer::onSwitch(SwitchFormation::Request& request, SwitchFormation::Response& response)
 {
-  if (!request.shape.empty() && !design_.shapes.count(request.shape))
+  if (!request.shape.empty() && !design_.hasShape(request.shape))
   {
     response.success = false;
     response.message = "unknown shape '" + request.shape + "'";

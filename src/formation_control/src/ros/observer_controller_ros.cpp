@@ -33,20 +33,18 @@ std::string lastName(const std::string& ns)
 
 ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh)
 {
-  const Design design = loadDesignParameter(pnh);
   pnh.param<std::string>("robot", robot_, lastName(nh.getNamespace()));
-  robot_index_ = design.robotIndex(robot_);
-  if (robot_index_ < 0)
+  // Only this robot's block of the design is parsed (the reader says so when the robot is not in it).
+  Design design;
+  try
   {
-    std::string names;
-    for (const auto& r : design.robots)
-    {
-      names += (names.empty() ? "" : ", ") + r;
-    }
-    throw ConfigurationError("robot '" + robot_ +
-                             "' (parameter ~robot, default: the namespace) is not in the design '" + design.name +
-                             "' (robots: " + names + ")");
+    design = loadDesignParameter(pnh, ReadOptions::robotOnly(robot_));
   }
+  catch (const ConfigurationError& e)
+  {
+    throw ConfigurationError(std::string(e.what()) + " [robot from parameter ~robot, default: the namespace]");
+  }
+  robot_index_ = design.robotIndex(robot_);
   function_count_ = design.functionCount();
   period_ = 1.0 / positiveParam(pnh, "rate", 20.0);
   timeout_ = positiveParam(pnh, "timeout", 0.3);

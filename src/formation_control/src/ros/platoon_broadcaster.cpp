@@ -20,13 +20,13 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   {
     throw ConfigurationError("parameter ~pose_source must be 'ground_truth' or 'tf', got '" + pose_source_ + "'");
   }
-  std::string initial_shape = design_.shape_names.front();
+  std::string initial_shape = design_.shapes.front().name;
   if (!design_.scenario.schedule.empty() && design_.scenario.schedule.front().shape)
   {
     initial_shape = *design_.scenario.schedule.front().shape;
   }
   pnh.param<std::string>("initial_shape", initial_shape, initial_shape);
-  if (!design_.shapes.count(initial_shape))
+  if (!design_.hasShape(initial_shape))
   {
     throw ConfigurationError("parameter ~initial_shape: unknown shape '" + initial_shape + "'");
   }
@@ -211,7 +211,8 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
                                                   << " rad through (" << state_.segment.point_x << ", "
                                                   << state_.segment.point_y << ")");
   }
-  const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(state_.shape), state_.segment, poses);
+  const PlatoonEvaluation eval =
+      evaluatePlatoon(design_.H(), design_.shapeOffsets(state_.shape), state_.segment, poses);
   // Wraps of theta_bar to (-pi, pi] since the previous broadcast (net of an event's heading change): reported so
   // the observers can shift their state instead of seeing a 2 pi step as an error.
   const int robot_count = design_.robotCount();
@@ -225,7 +226,7 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
       wraps(j) = change - wrapAngle(change);
     }
   }
-  const Vector wrap_h = design_.H.rightCols(robot_count) * wraps;
+  const Vector wrap_h = design_.H().rightCols(robot_count) * wraps;
   msg->wrap_theta_bar.assign(wraps.data(), wraps.data() + robot_count);
   msg->wrap_h.assign(wrap_h.data(), wrap_h.data() + wrap_h.size());
   msg->sequence = last_->sequence + 1;
@@ -332,7 +333,7 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses)
     m.color.a = 1.0;
     return m;
   };
-  const Matrix& offsets = design_.shapes.at(state_.shape);
+  const Matrix& offsets = design_.shapeOffsets(state_.shape);
   double ref_x = 0.0, ref_y = 0.0;
   formationReferencePoint(offsets, state_.segment, poses, &ref_x, &ref_y);
   const double c = std::cos(state_.segment.heading), s = std::sin(state_.segment.heading);

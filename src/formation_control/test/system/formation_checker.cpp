@@ -252,7 +252,7 @@ protected:
       poses_[i].theta = before->second.theta + f * wrapAngle(after->second.theta - before->second.theta);
     }
     const PathSegment segment{m->path_heading, m->path_point.x, m->path_point.y};
-    const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(m->shape), segment, poses_);
+    const PlatoonEvaluation eval = evaluatePlatoon(design_.H(), design_.shapeOffsets(m->shape), segment, poses_);
     const double error = std::max(eval.h.cwiseAbs().maxCoeff(), eval.theta_bar.cwiseAbs().maxCoeff());
     Window& w = windows_.back();
     if (windows_.size() == 1)

@@ -39,8 +39,7 @@ TEST(Design, ParsesTheHandWrittenPaperDesign)
   EXPECT_EQ(design.observers[1].order, 1);
   EXPECT_DOUBLE_EQ(design.observers[1].K(1, 0), 2.1702);
   EXPECT_DOUBLE_EQ(design.F(3, 3), -1.3638);
-  ASSERT_EQ(design.shape_names.size(), 2u);
-  EXPECT_EQ(design.shape_names[0], "paper");
+  ASSERT_EQ(design.shapeNames(), (std::vector<std::string>{"paper", "shifted"}));
   ASSERT_EQ(design.scenario.schedule.size(), 3u);
   EXPECT_EQ(*design.scenario.schedule[1].shape, "shifted");
   EXPECT_DOUBLE_EQ(*design.scenario.schedule[2].heading, 0.5);
@@ -54,15 +53,15 @@ TEST(Design, RejectsBadFilesWithTheKeyPath)
   std::string error;
   EXPECT_FALSE(
       parseDesign(replaced(fixtureText(), "L: [[0.0, -0.5, 0.0, 1.0]]", "L: [[0.0, -0.5, 1.0]]"), &design, &error));
-  EXPECT_NE(error.find("observers.robot1.L[0]"), std::string::npos) << error;
+  EXPECT_NE(error.find("robot1.observer.L': expected 4 columns, got 3"), std::string::npos) << error;
   EXPECT_FALSE(parseDesign(replaced(fixtureText(), "nominal_speed: 2.0", "nominal_speed: -2.0"), &design, &error));
   EXPECT_NE(error.find("nominal_speed"), std::string::npos) << error;
   EXPECT_FALSE(parseDesign(replaced(fixtureText(), "E: [[-4.0]]", "E: [[4.0]]"), &design, &error));
   EXPECT_NE(error.find("Hurwitz"), std::string::npos) << error;
-  EXPECT_FALSE(parseDesign(replaced(fixtureText(), "robot1: [[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]",
-                                    "robot1: [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"),
+  EXPECT_FALSE(parseDesign(replaced(fixtureText(), "C: [[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]",
+                                    "C: [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"),
                            &design, &error));
-  EXPECT_NE(error.find("C.robot1"), std::string::npos) << error;
+  EXPECT_NE(error.find("robot1.C"), std::string::npos) << error;
   EXPECT_FALSE(parseDesign(replaced(fixtureText(), "shape: shifted", "shape: nowhere"), &design, &error));
   EXPECT_NE(error.find("scenario.schedule[1].shape"), std::string::npos) << error;
   EXPECT_FALSE(parseDesign(replaced(fixtureText(), "max_angular_speed: 100.0,", ""), &design, &error));
@@ -73,10 +72,10 @@ TEST(Design, RejectsBadFilesWithTheKeyPath)
 
 TEST(Design, AcceptsOrderZeroObserversBothWays)
 {
-  const std::string order0 = "    order: 0\n    E: []\n    L: []\n    G: []\n    K: [[], []]\n";
+  const std::string order0 = "  order: 0\n  method: given\n  exact: true\n  E: []\n  L: []\n  G: []\n  K: [[], []]\n";
   std::string text = replaced(fixtureText(),
-                              "    order: 1\n    method: given\n    exact: true\n    E: [[-4.0]]\n"
-                              "    L: [[0.0, -0.5, 0.0, 1.0]]\n    G: [[2.0, 0.0, 4.0]]\n    K: [[0.2822], [0.2536]]\n",
+                              "  order: 1\n  method: given\n  exact: true\n  E: [[-4.0]]\n"
+                              "  L: [[0.0, -0.5, 0.0, 1.0]]\n  G: [[2.0, 0.0, 4.0]]\n  K: [[0.2822], [0.2536]]\n",
                               order0);
   Design design;
   std::string error;
@@ -122,7 +121,7 @@ TEST(PlatoonFunctions, ExplicitHIsThePapersWorldFrameFunctions)
   std::string error;
   ASSERT_TRUE(parseDesign(fixtureText(), &design, &error));
   const std::vector<Pose2D> poses = {{-6.0, 1.0, 1.0}, {15.0, 9.0, 2.0 + 2.0 * M_PI}};
-  const PlatoonEvaluation eval = evaluatePlatoon(design.H, design.shapes.at("paper"), PathSegment(), poses);
+  const PlatoonEvaluation eval = evaluatePlatoon(design.H(), design.shapeOffsets("paper"), PathSegment(), poses);
   EXPECT_NEAR(eval.h(0), -6.0 - 15.0 + 0.2 * (1.0 - 2.0), 1e-12);
   EXPECT_NEAR(eval.h(1), 1.0 + 9.0 + 0.5 * (1.0 + 2.0), 1e-12);
   EXPECT_NEAR(eval.theta_bar(1), 2.0, 1e-12);  // wrapped
@@ -184,13 +183,12 @@ Design chainDesign()
 {
   Design design;
   design.robots = {"a", "b", "c"};
-  design.H = chainH(0.0, 0.12);
-  design.shape_names = {"wedge", "line"};
+  design.platoon_functions.H = chainH(0.0, 0.12);
   Matrix wedge(3, 2), line(3, 2);
   wedge << 0.0, 0.0, -0.8, 0.8, -0.8, -0.8;
   line << 0.0, 0.0, 0.0, 1.0, 0.0, -1.0;
-  design.shapes["wedge"] = wedge;
-  design.shapes["line"] = line;
+  design.shapes.push_back({"wedge", wedge});
+  design.shapes.push_back({"line", line});
   return design;
 }
 
@@ -198,7 +196,7 @@ TEST(Schedule, ShapeChangeShiftsOnlyTheOffsets)
 {
   const Design design = chainDesign();
   FormationState state{"wedge", PathSegment{0.3, 1.0, 2.0}, 0};
-  const auto poses = inFormation(design.shapes.at("wedge"), state.segment, 4.0);
+  const auto poses = inFormation(design.shapeOffsets("wedge"), state.segment, 4.0);
   FormationEvent event;
   event.shape = "line";
   EventJump jump;
@@ -213,11 +211,11 @@ TEST(Schedule, ShapeChangeShiftsOnlyTheOffsets)
   Vector dpq = Vector::Zero(9);
   for (int j = 0; j < 3; ++j)
   {
-    dpq(j) = design.shapes.at("line")(j, 0) - design.shapes.at("wedge")(j, 0);
-    dpq(3 + j) = design.shapes.at("line")(j, 1) - design.shapes.at("wedge")(j, 1);
+    dpq(j) = design.shapeOffsets("line")(j, 0) - design.shapeOffsets("wedge")(j, 0);
+    dpq(3 + j) = design.shapeOffsets("line")(j, 1) - design.shapeOffsets("wedge")(j, 1);
   }
-  EXPECT_LT((jump.h + design.H * dpq).cwiseAbs().maxCoeff(), 1e-12);
-  const PlatoonEvaluation after = evaluatePlatoon(design.H, design.shapes.at("line"), state.segment, poses);
+  EXPECT_LT((jump.h + design.H() * dpq).cwiseAbs().maxCoeff(), 1e-12);
+  const PlatoonEvaluation after = evaluatePlatoon(design.H(), design.shapeOffsets("line"), state.segment, poses);
   EXPECT_LT((after.h - jump.h).cwiseAbs().maxCoeff(), 1e-12);
 }
 
@@ -229,7 +227,7 @@ TEST(Schedule, HeadingChangeStartsTheNewLineAtTheFormation)
   {
     const double along = run == 0 ? 0.0 : 50.0;  // how far the formation has travelled on the old line
     FormationState state{"wedge", PathSegment{0.0, 0.0, 0.0}, 3};
-    auto poses = inFormation(design.shapes.at("wedge"), state.segment, along);
+    auto poses = inFormation(design.shapeOffsets("wedge"), state.segment, along);
     poses[2].y += 0.05;  // not exactly in formation
     FormationEvent event;
     event.has_heading = true;
@@ -241,7 +239,7 @@ TEST(Schedule, HeadingChangeStartsTheNewLineAtTheFormation)
     EXPECT_NEAR(state.segment.point_x, along, 1e-12);  // mean of xi_j - p_j
     EXPECT_NEAR(state.segment.point_y, 0.0, 1e-12);
     EXPECT_NEAR(jump.heading_change, 0.7, 1e-12);
-    h_after[run] = evaluatePlatoon(design.H, design.shapes.at("wedge"), state.segment, poses).h;
+    h_after[run] = evaluatePlatoon(design.H(), design.shapeOffsets("wedge"), state.segment, poses).h;
   }
   // The lateral functions after the turn do not depend on the distance travelled before it.
   EXPECT_LT((h_after[0] - h_after[1]).cwiseAbs().maxCoeff(), 1e-9);
@@ -252,7 +250,7 @@ TEST(Schedule, HeadingChangeStartsTheNewLineAtTheFormation)
   event.heading = -3.0;
   EventJump jump;
   std::string error;
-  ASSERT_TRUE(applyFormationEvent(design, event, inFormation(design.shapes.at("wedge"), state.segment, 1.0), &state,
+  ASSERT_TRUE(applyFormationEvent(design, event, inFormation(design.shapeOffsets("wedge"), state.segment, 1.0), &state,
                                   &jump, &error));
   EXPECT_NEAR(jump.heading_change, 2.0 * M_PI - 6.0, 1e-12);
 }
@@ -261,7 +259,7 @@ TEST(Schedule, BadEventsLeaveTheStateUnchanged)
 {
   const Design design = chainDesign();
   FormationState state{"wedge", PathSegment{0.0, 0.0, 0.0}, 2};
-  const auto poses = inFormation(design.shapes.at("wedge"), state.segment, 1.0);
+  const auto poses = inFormation(design.shapeOffsets("wedge"), state.segment, 1.0);
   EventJump jump;
   std::string error;
   FormationEvent unknown;

@@ -1,7 +1,7 @@
 // The design pipeline behind design_formation: model, structural checks, global F, observers, verification.
 //
 //   DesignOutcome outcome = designFormation(spec);
-//   if (outcome.status == DesignStatus::SUCCESS) write(designToYaml(outcome.design));
+//   if (outcome.status == DesignStatus::SUCCESS) write(writeDesign(outcome.design));
 //   std::cerr << fullReport(outcome);
 //
 // A design whose closed loop is not stable is never a success.

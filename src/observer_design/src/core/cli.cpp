@@ -180,7 +180,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   }
   if (have_output)
   {
-    const std::string yaml = designToYaml(outcome.design);
+    const std::string yaml = writeDesign(outcome.design);
     if (output_path == "-")
     {
       out << yaml;

@@ -341,10 +341,7 @@ void parseShapes(YamlReader& reader, const YAML::Node& node, FormationSpec* spec
                       std::to_string(offsets.rows()) + " given");
       continue;
     }
-    for (int i = 0; i < n; ++i)
-    {
-      shape.offsets.push_back({offsets(i, 0), offsets(i, 1)});
-    }
+    shape.offsets = offsets;
     spec->shapes.push_back(shape);
   }
 }

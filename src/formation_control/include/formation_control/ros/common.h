@@ -23,7 +23,7 @@ public:
 /// Loads the design: private `~design_yaml` (the file's text) or `~design` (a path), else the same names under
 /// the global `/formation` namespace (where the launch files put them). Checks the launched robots when a
 /// `~robots` or `/formation/spec/robots` list is set (the launch files load the spec there). Throws ConfigurationError.
-Design loadDesignParameter(const ros::NodeHandle& pnh);
+Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& options = ReadOptions());
 
 /// A positive finite double parameter with a default; throws ConfigurationError naming it.
 double positiveParam(const ros::NodeHandle& pnh, const std::string& name, double default_value);

@@ -1,0 +1,851 @@
+// Reads the design file (docs/design_file.md). The file is a header document, a model document and one
+// document per robot, so a robot's controller parses the header and its own block only: the documents are
+// split on their `---` lines and identified by their first key before any YAML is parsed.
+#include <formation_design/design_file.h>
+#include <formation_design/number_format.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+namespace formation_design
+{
+namespace
+{
+/// Thrown inside the reader; the entry points turn it into a DesignFileError that names the file kind and
+/// the document that describes it.
+struct ContentError
+{
+  std::string message;
+};
+
+[[noreturn]] void fail(const std::string& path, const std::string& what)
+{
+  throw ContentError{(path.empty() ? std::string() : "'" + path + "': ") + what};
+}
+
+/// Runs `read`, turning its ContentError into "<kind>: <message> (<doc>)".
+template <typename Read>
+auto reported(const char* kind, const char* doc, Read read) -> decltype(read())
+{
+  try
+  {
+    return read();
+  }
+  catch (const ContentError& e)
+  {
+    throw DesignFileError(std::string(kind) + ": " + e.message + " (" + doc + ")");
+  }
+}
+
+std::string join(const std::string& parent, const std::string& key)
+{
+  return parent.empty() ? key : parent + "." + key;
+}
+
+std::string at(const std::string& parent, size_t index)
+{
+  return parent + "[" + std::to_string(index) + "]";
+}
+
+YAML::Node required(const YAML::Node& map, const std::string& path, const std::string& key)
+{
+  if (!map.IsMap())
+  {
+    fail(path, "expected a map");
+  }
+  YAML::Node node = map[key];
+  if (!node.IsDefined() || node.IsNull())
+  {
+    fail(join(path, key), "missing");
+  }
+  return node;
+}
+
+double number(const YAML::Node& node, const std::string& path)
+{
+  if (!node.IsScalar())
+  {
+    fail(path, "expected a number");
+  }
+  const std::string& text = node.Scalar();
+  const std::optional<double> value = parseNumber(text);
+  if (!value)
+  {
+    fail(path, isNonFiniteSpelling(text) ? "must be finite, got " + text : "expected a number, got '" + text + "'");
+  }
+  return *value;
+}
+
+double positive(const YAML::Node& node, const std::string& path)
+{
+  const double value = number(node, path);
+  if (!(value > 0.0))
+  {
+    fail(path, "must be > 0, got " + node.Scalar());
+  }
+  return value;
+}
+
+int integer(const YAML::Node& node, const std::string& path)
+{
+  const double value = number(node, path);
+  if (value != std::floor(value) || std::fabs(value) > 1e9)
+  {
+    fail(path, "expected an integer, got " + node.Scalar());
+  }
+  return static_cast<int>(value);
+}
+
+std::string scalarText(const YAML::Node& node, const std::string& path)
+{
+  if (!node.IsScalar())
+  {
+    fail(path, "expected a string");
+  }
+  return node.Scalar();
+}
+
+bool boolean(const YAML::Node& node, const std::string& path)
+{
+  bool value = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value))
+  {
+    fail(path, "expected true or false");
+  }
+  return value;
+}
+
+void checkSize(const std::string& path, const char* what, Eigen::Index expected, Eigen::Index actual)
+{
+  if (expected >= 0 && expected != actual)
+  {
+    fail(path, "expected " + std::to_string(expected) + " " + what + ", got " + std::to_string(actual));
+  }
+}
+
+Eigen::Index index(const YAML::Node& node, const std::string& path, Eigen::Index bound)
+{
+  const int value = integer(node, path);
+  if (value < 0 || value >= bound)
+  {
+    fail(path, "index " + std::to_string(value) + " out of range [0, " + std::to_string(bound) + ")");
+  }
+  return value;
+}
+
+/// A matrix in any of the file's three forms: a list of rows, a row selection {rows, cols, select} or sparse
+/// triplets {rows, cols, entries}. rows/cols < 0 mean "any" (a list of zero rows then has zero columns).
+Matrix matrix(const YAML::Node& node, const std::string& path, Eigen::Index rows, Eigen::Index cols)
+{
+  if (node.IsMap())
+  {
+    const Eigen::Index r = integer(required(node, path, "rows"), join(path, "rows"));
+    const Eigen::Index c = integer(required(node, path, "cols"), join(path, "cols"));
+    checkSize(path, "rows", rows, r);
+    checkSize(path, "columns", cols, c);
+    if (r < 0 || c < 0)
+    {
+      fail(path, "rows and cols must be >= 0");
+    }
+    Matrix m = Matrix::Zero(r, c);
+    if (const YAML::Node select = node["select"])
+    {
+      if (!select.IsSequence())
+      {
+        fail(join(path, "select"), "expected a list of column indices");
+      }
+      checkSize(join(path, "select"), "indices (one per row)", r, static_cast<Eigen::Index>(select.size()));
+      for (size_t i = 0; i < select.size(); ++i)
+      {
+        m(static_cast<Eigen::Index>(i), index(select[i], at(join(path, "select"), i), c)) = 1.0;
+      }
+    }
+    else if (const YAML::Node entries = node["entries"])
+    {
+      if (!entries.IsSequence())
+      {
+        fail(join(path, "entries"), "expected a list of [row, column, value]");
+      }
+      for (size_t e = 0; e < entries.size(); ++e)
+      {
+        const std::string entry_path = at(join(path, "entries"), e);
+        const YAML::Node entry = entries[e];
+        if (!entry.IsSequence() || entry.size() != 3)
+        {
+          fail(entry_path, "expected [row, column, value]");
+        }
+        m(index(entry[0], at(entry_path, 0), r), index(entry[1], at(entry_path, 1), c)) =
+            number(entry[2], at(entry_path, 2));
+      }
+    }
+    else
+    {
+      fail(path, "a matrix map needs `select` or `entries`");
+    }
+    return m;
+  }
+  if (!node.IsSequence())
+  {
+    fail(path, "expected a matrix (a list of rows, or {rows, cols, select | entries})");
+  }
+  const Eigen::Index r = static_cast<Eigen::Index>(node.size());
+  // `[]` stands for any matrix with zero rows, or with zero columns when the rows are known.
+  if (r == 0 && (rows <= 0 || cols == 0))
+  {
+    return Matrix::Zero(std::max<Eigen::Index>(rows, 0), std::max<Eigen::Index>(cols, 0));
+  }
+  checkSize(path, "rows", rows, r);
+  const Eigen::Index c = node[0].IsSequence() ? static_cast<Eigen::Index>(node[0].size()) : -1;
+  checkSize(path, "columns", cols, c);
+  Matrix m(r, c);
+  for (Eigen::Index i = 0; i < r; ++i)
+  {
+    const std::string row_path = at(path, static_cast<size_t>(i));
+    const YAML::Node row = node[static_cast<size_t>(i)];
+    if (!row.IsSequence() || static_cast<Eigen::Index>(row.size()) != c)
+    {
+      fail(row_path, "expected a row of " + std::to_string(c) + " numbers");
+    }
+    for (Eigen::Index j = 0; j < c; ++j)
+    {
+      m(i, j) = number(row[static_cast<size_t>(j)], at(row_path, static_cast<size_t>(j)));
+    }
+  }
+  return m;
+}
+
+ComplexVector complexList(const YAML::Node& node, const std::string& path)
+{
+  if (!node.IsSequence())
+  {
+    fail(path, "expected a list of [re, im]");
+  }
+  ComplexVector values(static_cast<Eigen::Index>(node.size()));
+  for (size_t i = 0; i < node.size(); ++i)
+  {
+    const YAML::Node pair = node[i];
+    if (!pair.IsSequence() || pair.size() != 2)
+    {
+      fail(at(path, i), "expected [re, im]");
+    }
+    values(static_cast<Eigen::Index>(i)) = {number(pair[0], at(at(path, i), 0)), number(pair[1], at(at(path, i), 1))};
+  }
+  return values;
+}
+
+std::vector<std::string> names(const YAML::Node& node, const std::string& path)
+{
+  if (!node.IsSequence() || node.size() == 0)
+  {
+    fail(path, "expected a non-empty list of names");
+  }
+  std::vector<std::string> out;
+  std::set<std::string> unique;
+  for (size_t i = 0; i < node.size(); ++i)
+  {
+    out.push_back(scalarText(node[i], at(path, i)));
+    if (out.back().empty() || !unique.insert(out.back()).second)
+    {
+      fail(at(path, i), out.back().empty() ? "empty name" : "duplicate name '" + out.back() + "'");
+    }
+  }
+  return out;
+}
+
+YAML::Node load(const std::string& text, const std::string& what)
+{
+  try
+  {
+    return YAML::Load(text);
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw ContentError{"malformed YAML in the " + what + " at line " + std::to_string(e.mark.line + 1) + ", column " +
+                       std::to_string(e.mark.column + 1) + ": " + e.msg};
+  }
+}
+
+Limits readLimits(const YAML::Node& node, const Limits& defaults, bool all_required)
+{
+  Limits limits = defaults;
+  if (!node.IsDefined() || node.IsNull())
+  {
+    if (all_required)
+    {
+      fail("limits", "missing");
+    }
+    return limits;
+  }
+  if (!node.IsMap())
+  {
+    fail("limits", "expected a map");
+  }
+  const std::pair<const char*, double*> fields[] = {
+      {"max_linear_speed", &limits.max_linear_speed},
+      {"max_angular_speed", &limits.max_angular_speed},
+      {"max_linear_acceleration", &limits.max_linear_acceleration},
+      {"max_angular_acceleration", &limits.max_angular_acceleration},
+  };
+  for (const auto& entry : node)
+  {
+    const std::string key = entry.first.Scalar();
+    bool known = false;
+    for (const auto& field : fields)
+    {
+      if (key == field.first)
+      {
+        *field.second = positive(entry.second, join("limits", key));
+        known = true;
+      }
+    }
+    if (!known)
+    {
+      fail(join("limits", key),
+           "unknown key (expected max_linear_speed, max_angular_speed, max_linear_acceleration, "
+           "max_angular_acceleration)");
+    }
+  }
+  if (all_required)
+  {
+    for (const auto& field : fields)
+    {
+      required(node, "limits", field.first);
+    }
+  }
+  return limits;
+}
+
+ScenarioInfo readScenario(const YAML::Node& node, int robot_count)
+{
+  ScenarioInfo scenario;
+  if (!node.IsDefined() || node.IsNull())
+  {
+    return scenario;
+  }
+  if (!node.IsMap())
+  {
+    fail("scenario", "expected a map");
+  }
+  if (const YAML::Node poses = node["initial_poses"])
+  {
+    const Matrix m = matrix(poses, "scenario.initial_poses", robot_count, 3);
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+    {
+      scenario.initial_poses.push_back(Pose2D{m(i, 0), m(i, 1), m(i, 2)});
+    }
+  }
+  if (const YAML::Node schedule = node["schedule"])
+  {
+    if (!schedule.IsSequence())
+    {
+      fail("scenario.schedule", "expected a list of {t, shape, heading}");
+    }
+    double previous_time = -INFINITY;
+    for (size_t i = 0; i < schedule.size(); ++i)
+    {
+      const std::string path = at("scenario.schedule", i);
+      ScheduleEntry entry;
+      entry.time = number(required(schedule[i], path, "t"), join(path, "t"));
+      if (entry.time < previous_time)
+      {
+        fail(join(path, "t"), "schedule times must not decrease");
+      }
+      previous_time = entry.time;
+      if (schedule[i]["shape"])
+      {
+        entry.shape = scalarText(schedule[i]["shape"], join(path, "shape"));
+      }
+      if (schedule[i]["heading"])
+      {
+        entry.heading = number(schedule[i]["heading"], join(path, "heading"));
+      }
+      if (!entry.shape && !entry.heading)
+      {
+        fail(path, "an entry needs a shape, a heading or both");
+      }
+      scenario.schedule.push_back(entry);
+    }
+  }
+  if (node["duration"])
+  {
+    scenario.duration = number(node["duration"], "scenario.duration");
+  }
+  if (node["settle_time"])
+  {
+    scenario.settle_time = number(node["settle_time"], "scenario.settle_time");
+  }
+  return scenario;
+}
+
+std::string emitYaml(const YAML::Node& node)
+{
+  YAML::Emitter emitter;
+  emitter << node;
+  return emitter.c_str();
+}
+
+/// One `---` document of the file and what its first key says it is.
+struct Document
+{
+  enum class Kind
+  {
+    Header,
+    Model,
+    Robot,
+    Unknown
+  };
+  Kind kind = Kind::Unknown;
+  std::string robot;  ///< Kind::Robot only
+  std::string_view text;
+};
+
+/// The first key of a document, from its first line that is neither blank nor a comment.
+void identify(Document* doc)
+{
+  size_t start = 0;
+  while (start < doc->text.size())
+  {
+    size_t end = doc->text.find('\n', start);
+    if (end == std::string_view::npos)
+    {
+      end = doc->text.size();
+    }
+    std::string_view line = doc->text.substr(start, end - start);
+    start = end + 1;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos || line[first] == '#')
+    {
+      continue;
+    }
+    if (line.substr(0, 6) == "model:")
+    {
+      doc->kind = Document::Kind::Model;
+    }
+    else if (line.substr(0, 6) == "robot:")
+    {
+      std::string_view name = line.substr(6);
+      const size_t b = name.find_first_not_of(' ');
+      const size_t e = name.find_last_not_of(" \r");
+      name = b == std::string_view::npos ? std::string_view() : name.substr(b, e - b + 1);
+      // A quoted name is resolved by parsing the document.
+      if (!name.empty() && name[0] != '"' && name[0] != '\'' && name.find('#') == std::string_view::npos)
+      {
+        doc->kind = Document::Kind::Robot;
+        doc->robot = std::string(name);
+      }
+    }
+    else if (line.substr(0, 15) == "format_version:")
+    {
+      doc->kind = Document::Kind::Header;
+    }
+    return;
+  }
+}
+
+/// Splits on lines that start with `---` (YAML's document marker; anything after it on the line belongs to
+/// the document). Empty documents are dropped.
+std::vector<Document> splitDocuments(const std::string& text)
+{
+  std::vector<Document> docs;
+  size_t doc_start = 0;
+  size_t line_start = 0;
+  const auto flush = [&](size_t end) {
+    Document doc;
+    doc.text = std::string_view(text).substr(doc_start, end - doc_start);
+    if (doc.text.find_first_not_of(" \t\r\n") != std::string_view::npos)
+    {
+      docs.push_back(doc);
+    }
+  };
+  while (line_start < text.size())
+  {
+    size_t line_end = text.find('\n', line_start);
+    if (line_end == std::string::npos)
+    {
+      line_end = text.size();
+    }
+    if (text.compare(line_start, 3, "---") == 0 &&
+        (line_start + 3 == line_end || text[line_start + 3] == ' ' || text[line_start + 3] == '\r'))
+    {
+      flush(line_start);
+      doc_start = line_start + 3;
+    }
+    line_start = line_end + 1;
+  }
+  flush(text.size());
+  for (Document& doc : docs)
+  {
+    identify(&doc);
+  }
+  return docs;
+}
+
+void readHeader(const YAML::Node& root, Design* d)
+{
+  if (!root.IsMap())
+  {
+    fail("", "the first document must be a map (the header)");
+  }
+  d->format_version = integer(required(root, "", "format_version"), "format_version");
+  if (d->format_version != DESIGN_FORMAT_VERSION)
+  {
+    fail("format_version", "this reader understands format_version " + std::to_string(DESIGN_FORMAT_VERSION) +
+                               ", the file has " + std::to_string(d->format_version) +
+                               ": design the spec again with design_formation");
+  }
+  d->name = scalarText(required(root, "", "name"), "name");
+  d->robots = names(required(root, "", "robots"), "robots");
+  const int robot_count = d->robotCount();
+  d->nominal_speed = positive(required(root, "", "nominal_speed"), "nominal_speed");
+  d->path_heading = number(required(root, "", "path_heading"), "path_heading");
+
+  const YAML::Node pf = required(root, "", "platoon_functions");
+  PlatoonFunctions& f = d->platoon_functions;
+  const std::string kind = scalarText(required(pf, "platoon_functions", "kind"), "platoon_functions.kind");
+  if (kind != "generated" && kind != "explicit")
+  {
+    fail("platoon_functions.kind", "must be generated or explicit, got '" + kind + "'");
+  }
+  f.generated = kind == "generated";
+  if (f.generated)
+  {
+    const YAML::Node tree = required(pf, "platoon_functions", "tree");
+    if (tree.IsSequence())
+    {
+      f.tree = "edges";
+      for (size_t e = 0; e < tree.size(); ++e)
+      {
+        const std::string path = at("platoon_functions.tree", e);
+        if (!tree[e].IsSequence() || tree[e].size() != 2)
+        {
+          fail(path, "expected an edge [i, j]");
+        }
+        f.edges.push_back({static_cast<int>(index(tree[e][0], at(path, 0), robot_count)),
+                           static_cast<int>(index(tree[e][1], at(path, 1), robot_count))});
+      }
+    }
+    else
+    {
+      f.tree = scalarText(tree, "platoon_functions.tree");
+    }
+    f.alpha = number(required(pf, "platoon_functions", "alpha"), "platoon_functions.alpha");
+    f.beta = number(required(pf, "platoon_functions", "beta"), "platoon_functions.beta");
+  }
+  f.H = matrix(required(pf, "platoon_functions", "H"), "platoon_functions.H", -1, 3 * robot_count);
+  if (f.H.rows() == 0)
+  {
+    fail("platoon_functions.H", "needs at least one function");
+  }
+
+  const YAML::Node shapes = required(root, "", "shapes");
+  if (!shapes.IsMap() || shapes.size() == 0)
+  {
+    fail("shapes", "expected a non-empty map name -> offsets");
+  }
+  for (const auto& entry : shapes)
+  {
+    Shape shape;
+    shape.name = entry.first.Scalar();
+    shape.offsets = matrix(entry.second, join("shapes", shape.name), robot_count, 2);
+    d->shapes.push_back(shape);
+  }
+  d->limits = readLimits(root["limits"], Limits(), true);
+  if (root["states"])
+  {
+    d->states = names(root["states"], "states");
+    checkSize("states", "names (n = N + k)", d->stateCount(), static_cast<Eigen::Index>(d->states.size()));
+  }
+  if (root["scenario"])
+  {
+    d->scenario = readScenario(root["scenario"], robot_count);
+    d->scenario_yaml = emitYaml(root["scenario"]);
+    for (size_t i = 0; i < d->scenario.schedule.size(); ++i)
+    {
+      const auto& shape = d->scenario.schedule[i].shape;
+      if (shape && !d->hasShape(*shape))
+      {
+        fail(join(at("scenario.schedule", i), "shape"), "unknown shape '" + *shape + "'");
+      }
+    }
+  }
+}
+
+void readModel(const YAML::Node& root, Design* d)
+{
+  const int n = d->stateCount();
+  const YAML::Node model = required(root, "", "model");
+  d->A = matrix(required(model, "model", "A"), "model.A", n, n);
+  d->F = matrix(required(model, "model", "F"), "model.F", 2 * d->robotCount(), n);
+  const YAML::Node v = required(root, "", "verification");
+  d->verification.exact = boolean(required(v, "verification", "exact"), "verification.exact");
+  d->verification.spectral_abscissa =
+      number(required(v, "verification", "spectral_abscissa"), "verification.spectral_abscissa");
+  d->verification.closed_loop_eigenvalues =
+      complexList(required(v, "verification", "closed_loop_eigenvalues"), "verification.closed_loop_eigenvalues");
+  if (v["controller_eigenvalues"])
+  {
+    d->verification.controller_eigenvalues =
+        complexList(v["controller_eigenvalues"], "verification.controller_eigenvalues");
+  }
+  d->model_loaded = true;
+}
+
+void readRobot(const YAML::Node& root, int i, Design* d)
+{
+  const std::string& robot = d->robots[static_cast<size_t>(i)];
+  const int n = d->stateCount();
+  const int r = d->measurementCount();
+  const int k = d->functionCount();
+  const int robot_count = d->robotCount();
+  const std::string base = robot;  // key paths start with the robot's name: "robot2.observer.L"
+  d->B[i] = matrix(required(root, "", "B"), join(base, "B"), n, 2);
+  Matrix c = matrix(required(root, "", "C"), join(base, "C"), r, n);
+  // The runtime builds y_i = [theta_bar_i; h] directly, so C_i must be exactly that selector.
+  Matrix expected = Matrix::Zero(r, n);
+  expected(0, i) = 1.0;
+  expected.block(1, robot_count, k, k).setIdentity();
+  if ((c - expected).cwiseAbs().maxCoeff() != 0.0)
+  {
+    fail(join(base, "C"),
+         "must select (theta_bar_" + std::to_string(i + 1) + ", h_1..h_" + std::to_string(k) + ") from S");
+  }
+  d->C[i] = c;
+
+  const std::string path = join(base, "observer");
+  const YAML::Node o = required(root, "", "observer");
+  ObserverGains& g = d->observers[i];
+  g.order = integer(required(o, path, "order"), join(path, "order"));
+  if (g.order < 0)
+  {
+    fail(join(path, "order"), "must be >= 0");
+  }
+  g.method = scalarText(required(o, path, "method"), join(path, "method"));
+  g.exact = boolean(required(o, path, "exact"), join(path, "exact"));
+  const int p = g.order;
+  g.E = matrix(required(o, path, "E"), join(path, "E"), p, p);
+  g.L = matrix(required(o, path, "L"), join(path, "L"), p, n);
+  g.G = matrix(required(o, path, "G"), join(path, "G"), p, r);
+  g.K = matrix(required(o, path, "K"), join(path, "K"), 2, p);
+  g.W = matrix(required(o, path, "W"), join(path, "W"), 2, r);
+  if (p > 0 && g.E.eigenvalues().real().maxCoeff() >= 0.0)
+  {
+    fail(join(path, "E"), "is not Hurwitz");
+  }
+  if (const YAML::Node v = root["verification"])
+  {
+    const std::string vpath = join(base, "verification");
+    RobotVerification& rv = d->verification.per_robot[i];
+    rv.residual_20 = number(required(v, vpath, "residual_20"), join(vpath, "residual_20"));
+    rv.residual_21 = number(required(v, vpath, "residual_21"), join(vpath, "residual_21"));
+    rv.residual_22 = number(required(v, vpath, "residual_22"), join(vpath, "residual_22"));
+    if (v["observer_poles"])
+    {
+      rv.observer_poles = complexList(v["observer_poles"], join(vpath, "observer_poles"));
+    }
+  }
+  d->robot_block_loaded[i] = true;
+}
+
+}  // namespace
+
+namespace
+{
+Design readDesign(const std::string& text, const ReadOptions& options)
+{
+  const std::vector<Document> docs = splitDocuments(text);
+  if (docs.empty())
+  {
+    fail("", "the file is empty");
+  }
+  Design d;
+  readHeader(load(std::string(docs[0].text), "header"), &d);
+  const int robot_count = d.robotCount();
+  int wanted = -1;
+  if (options.robot)
+  {
+    wanted = d.robotIndex(*options.robot);
+    if (wanted < 0)
+    {
+      std::string list;
+      for (const auto& name : d.robots)
+      {
+        list += (list.empty() ? "" : ", ") + name;
+      }
+      fail("robots", "robot '" + *options.robot + "' is not in the design '" + d.name + "' (robots: " + list + ")");
+    }
+  }
+  d.B.assign(robot_count, Matrix());
+  d.C.assign(robot_count, Matrix());
+  d.observers.assign(robot_count, ObserverGains());
+  d.verification.per_robot.assign(robot_count, RobotVerification());
+  d.robot_block_loaded.assign(robot_count, false);
+
+  std::vector<bool> seen(robot_count, false);
+  bool model_seen = false;
+  for (size_t doc_index = 1; doc_index < docs.size(); ++doc_index)
+  {
+    const Document& doc = docs[doc_index];
+    const std::string where = "document " + std::to_string(doc_index + 1);
+    if (doc.kind == Document::Kind::Model)
+    {
+      model_seen = true;
+      if (options.read_model)
+      {
+        readModel(load(std::string(doc.text), where + " (model)"), &d);
+      }
+      continue;
+    }
+    int robot = -1;
+    YAML::Node parsed;
+    bool is_parsed = false;
+    if (doc.kind == Document::Kind::Robot)
+    {
+      robot = d.robotIndex(doc.robot);
+      if (robot < 0)
+      {
+        fail("robot", where + " is for robot '" + doc.robot + "', which is not in `robots`");
+      }
+    }
+    else
+    {
+      parsed = load(std::string(doc.text), where);
+      is_parsed = true;
+      if (parsed.IsMap() && parsed["model"])
+      {
+        model_seen = true;
+        if (options.read_model)
+        {
+          readModel(parsed, &d);
+        }
+        continue;
+      }
+      if (!parsed.IsMap() || !parsed["robot"])
+      {
+        fail("", where + " is neither the model nor a robot block");
+      }
+      robot = d.robotIndex(scalarText(parsed["robot"], "robot"));
+      if (robot < 0)
+      {
+        fail("robot", where + " is for robot '" + parsed["robot"].Scalar() + "', which is not in `robots`");
+      }
+    }
+    if (seen[robot])
+    {
+      fail("robot", "two blocks for robot '" + d.robots[robot] + "'");
+    }
+    seen[robot] = true;
+    if (wanted >= 0 && robot != wanted)
+    {
+      continue;
+    }
+    if (!is_parsed)
+    {
+      parsed = load(std::string(doc.text), where + " (robot " + d.robots[robot] + ")");
+    }
+    readRobot(parsed, robot, &d);
+  }
+  if (options.read_model && !model_seen)
+  {
+    fail("model", "missing (the document with A and F)");
+  }
+  for (int i = 0; i < robot_count; ++i)
+  {
+    if (!seen[i] && (wanted < 0 || wanted == i))
+    {
+      fail(d.robots[i], "missing: no block for this robot");
+    }
+  }
+  return d;
+}
+
+FormationBasics readBasics(const std::string& text, const Limits& defaults)
+{
+  const std::vector<Document> docs = splitDocuments(text);
+  if (docs.empty())
+  {
+    fail("", "the file is empty");
+  }
+  const YAML::Node root = load(std::string(docs[0].text), "first document");
+  if (!root.IsMap())
+  {
+    fail("", "expected a map with `robots` (a formation spec or a design)");
+  }
+  FormationBasics basics;
+  if (root["name"])
+  {
+    basics.name = scalarText(root["name"], "name");
+  }
+  basics.robots = names(required(root, "", "robots"), "robots");
+  basics.limits = readLimits(root["limits"], defaults, false);
+  if (root["scenario"])
+  {
+    basics.scenario = readScenario(root["scenario"], static_cast<int>(basics.robots.size()));
+    basics.scenario_yaml = emitYaml(root["scenario"]);
+  }
+  return basics;
+}
+}  // namespace
+
+Design parseDesign(const std::string& text, const ReadOptions& options)
+{
+  return reported("design file", "docs/design_file.md", [&] { return readDesign(text, options); });
+}
+
+Design loadDesign(const std::string& path, const ReadOptions& options)
+{
+  const std::string content = readTextFile(path);
+  try
+  {
+    return parseDesign(content, options);
+  }
+  catch (const DesignFileError& e)
+  {
+    throw DesignFileError(path + ": " + e.what());
+  }
+}
+
+FormationBasics parseFormationBasics(const std::string& text, const Limits& defaults)
+{
+  return reported("formation spec", "docs/spec_format.md", [&] { return readBasics(text, defaults); });
+}
+
+FormationBasics loadFormationBasics(const std::string& path, const Limits& defaults)
+{
+  const std::string content = readTextFile(path);
+  try
+  {
+    return parseFormationBasics(content, defaults);
+  }
+  catch (const DesignFileError& e)
+  {
+    throw DesignFileError(path + ": " + e.what());
+  }
+}
+
+bool checkRobotsMatch(const Design& design, const std::vector<std::string>& robots, std::string* error)
+{
+  if (robots == design.robots)
+  {
+    return true;
+  }
+  std::ostringstream message;
+  message << "the design '" << design.name << "' is for robots [";
+  for (std::size_t i = 0; i < design.robots.size(); ++i)
+  {
+    message << (i ? ", " : "") << design.robots[i];
+  }
+  message << "] but the launched robots are [";
+  for (std::size_t i = 0; i < robots.size(); ++i)
+  {
+    message << (i ? ", " : "") << robots[i];
+  }
+  message << "]";
+  *error = message.str();
+  return false;
+}
+
+}  // namespace formation_design
