@@ -52,16 +52,21 @@ catkin_package(
 include_directories(include ${catkin_INCLUDE_DIRS})
 set(OWN_WARNINGS -Wall -Wextra -Werror)
 
-# ROS-free core: world, kinematics, odometry, sonar, simulator, spec reading.
+# ROS-free core: world, kinematics, odometry, sonar, simulator, spec reading, the shell's options and their
+# rules, the start-paused decision, the pacing thread.
 add_library(${PROJECT_NAME}_core
   src/core/geometry.cpp
   src/core/odometry.cpp
+  src/core/pacer.cpp
   src/core/scenario.cpp
+  src/core/sim_options.cpp
   src/core/simulator.cpp
   src/core/sonar.cpp
+  src/core/start_gate.cpp
   src/core/world.cpp
 )
-target_link_libraries(${PROJECT_NAME}_core PUBLIC mrpt::maps yaml-cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(${PROJECT_NAME}_core PUBLIC mrpt::maps yaml-cpp Threads::Threads)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${OWN_WARNINGS})
 
 # Thin ROS shell: the SimulatorRos class and its nodelet (library), the node, and the benchmark.
@@ -98,6 +103,8 @@ if(CATKIN_ENABLE_TESTING)
     test/test_sonar_world.cpp
     test/test_simulator.cpp
     test/test_mrpt_traps.cpp
+    test/test_sim_options.cpp
+    test/test_start_gate.cpp
     test/test_main.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test
   )
@@ -116,4 +123,11 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_sim_lockstep ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   target_compile_options(test_sim_lockstep PRIVATE ${OWN_WARNINGS})
   target_compile_definitions(test_sim_lockstep PRIVATE SIM_NODE_PATH="$<TARGET_FILE:${PROJECT_NAME}_node>")
+
+  add_rostest_gtest(test_sim_start_paused test/sim_start_paused.test test/test_sim_start_paused.cpp
+                    test/test_main_ros.cpp)
+  target_link_libraries(test_sim_start_paused ${catkin_LIBRARIES})
+  add_dependencies(test_sim_start_paused ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  target_compile_options(test_sim_start_paused PRIVATE ${OWN_WARNINGS})
+  target_compile_definitions(test_sim_start_paused PRIVATE SIM_NODE_PATH="$<TARGET_FILE:${PROJECT_NAME}_node>")
 endif()

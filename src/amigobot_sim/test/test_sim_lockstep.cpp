@@ -177,6 +177,16 @@ TEST(SimLockstep, BadParametersAreRefusedWithTheParameterNamed)
   EXPECT_EQ(result.first, 1) << result.second;
   EXPECT_NE(result.second.find("rate_factor"), std::string::npos) << result.second;
 
+  // A wrong type is an error naming the parameter, not the default (roscpp reads _rate_factor:=fast as a string).
+  ros::param::set("/bad_sim_type/robots", names);
+  ros::param::set("/bad_sim_type/initial_poses", good_pose);
+  result = runNode("__name:=bad_sim_type _rate_factor:=fast _lockstep:=1");
+  EXPECT_EQ(result.first, 1) << result.second;
+  EXPECT_NE(result.second.find("parameter /bad_sim_type/rate_factor must be a finite number"), std::string::npos)
+      << result.second;
+  EXPECT_NE(result.second.find("parameter /bad_sim_type/lockstep must be true or false"), std::string::npos)
+      << result.second;
+
   ros::param::set("/bad_sim_noise/robots", names);
   ros::param::set("/bad_sim_noise/initial_poses", good_pose);
   ros::param::set("/bad_sim_noise/odometry_noise/linear_variance_per_metre", 1e-4);  // misspelt key

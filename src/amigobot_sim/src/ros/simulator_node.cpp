@@ -1,4 +1,5 @@
-// Node form of the simulator: same class as the nodelet. Exits with status 1 on bad parameters.
+// Node form of the simulator: same class as the nodelet. Exits with status 1 on bad parameters, and when the
+// start-paused wait gives up (~start_timeout).
 #include <string>
 
 #include <ros/ros.h>
@@ -20,5 +21,5 @@ int main(int argc, char** argv)
   simulator.start();
   ros::spin();
   simulator.stop();
-  return 0;
+  return simulator.startFailed() ? 1 : 0;
 }

@@ -2,12 +2,15 @@
 
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <nav_msgs/OccupancyGrid.h>
+#include <ros/network.h>
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/UInt32.h>
+#include <xmlrpcpp/XmlRpcClient.h>
 
 #include "amigobot_sim/scenario.h"
 
@@ -15,8 +18,6 @@ namespace amigobot_sim
 {
 namespace
 {
-constexpr double DEG = M_PI / 180.0;
-
 geometry_msgs::Quaternion yawToQuaternion(double yaw)
 {
   geometry_msgs::Quaternion q;
@@ -47,169 +48,259 @@ bool asNumber(const XmlRpc::XmlRpcValue& value, double& out)
   return false;
 }
 
-// Parameter readers: a missing parameter keeps the default; a present one of the wrong type is an error.
+// The ROS layer's one validation helper: reads private parameters with type checks and collects every problem
+// with the parameter's full name. A missing parameter keeps the default; a present one of the wrong type is an
+// error (never the default). Range rules are SimOptions::validate's.
 class ParamReader
 {
 public:
   explicit ParamReader(const ros::NodeHandle& pnh) : pnh_(pnh) {}
 
-  bool number(const std::string& name, double& value, std::string& error) const
+  /// The raw value if the parameter is set.
+  bool raw(const std::string& name, XmlRpc::XmlRpcValue& value) const { return pnh_.getParam(name, value); }
+  void number(const std::string& name, double& value)
   {
     XmlRpc::XmlRpcValue raw;
     if (!pnh_.getParam(name, raw))
     {
-      return true;
+      return;
     }
-    if (!asNumber(raw, value) || !std::isfinite(value))
+    double read = 0.0;
+    if (!asNumber(raw, read) || !std::isfinite(read))
     {
-      error = "parameter " + pnh_.resolveName(name) + " must be a finite number";
-      return false;
+      fail(name, "must be a finite number");
+      return;
     }
-    return true;
+    value = read;
   }
-  bool boolean(const std::string& name, bool& value, std::string& error) const
+  void boolean(const std::string& name, bool& value)
   {
     XmlRpc::XmlRpcValue raw;
     if (!pnh_.getParam(name, raw))
     {
-      return true;
+      return;
     }
     if (raw.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
     {
-      error = "parameter " + pnh_.resolveName(name) + " must be true or false";
-      return false;
+      fail(name, "must be true or false");
+      return;
     }
     value = static_cast<bool>(raw);
-    return true;
   }
-  bool text(const std::string& name, std::string& value, std::string& error) const
+  void text(const std::string& name, std::string& value)
   {
     XmlRpc::XmlRpcValue raw;
     if (!pnh_.getParam(name, raw))
     {
-      return true;
+      return;
     }
     if (raw.getType() != XmlRpc::XmlRpcValue::TypeString)
     {
-      error = "parameter " + pnh_.resolveName(name) + " must be a string";
-      return false;
+      fail(name, "must be a string");
+      return;
     }
     value = static_cast<std::string>(raw);
-    return true;
+  }
+  void fail(const std::string& name, const std::string& rule)
+  {
+    errors_ << "parameter " << resolve(name) << " " << rule << "\n";
   }
   std::string resolve(const std::string& name) const { return pnh_.resolveName(name); }
+  std::string errors() const { return errors_.str(); }
 
 private:
   ros::NodeHandle pnh_;
+  std::ostringstream errors_;
 };
 
-bool readLimitsMap(XmlRpc::XmlRpcValue& raw, const std::string& where, MotionLimits& limits, std::string& error)
+void readLimitsMap(ParamReader& params, MotionLimits& limits)
 {
+  XmlRpc::XmlRpcValue raw;
+  if (!params.raw("limits", raw))
+  {
+    return;
+  }
   if (raw.getType() != XmlRpc::XmlRpcValue::TypeStruct)
   {
-    error = "parameter " + where +
-            " must be a map of max_linear_speed, max_angular_speed, max_linear_acceleration, max_angular_acceleration";
-    return false;
+    params.fail("limits",
+                "must be a map of max_linear_speed, max_angular_speed, max_linear_acceleration, "
+                "max_angular_acceleration");
+    return;
   }
+  const std::map<std::string, double*> fields{{"max_linear_speed", &limits.max_linear_speed},
+                                              {"max_angular_speed", &limits.max_angular_speed},
+                                              {"max_linear_acceleration", &limits.max_linear_acceleration},
+                                              {"max_angular_acceleration", &limits.max_angular_acceleration}};
   for (auto& entry : raw)
   {
+    const auto field = fields.find(entry.first);
     double value = 0.0;
-    if (!asNumber(entry.second, value) || !(value > 0.0) || !std::isfinite(value))
+    if (field == fields.end())
     {
-      error = "parameter " + where + "/" + entry.first + " must be a positive number";
-      return false;
+      params.fail("limits/" + entry.first,
+                  "is unknown (expected max_linear_speed, max_angular_speed, max_linear_acceleration, "
+                  "max_angular_acceleration)");
     }
-    if (entry.first == "max_linear_speed")
+    else if (!asNumber(entry.second, value) || !(value > 0.0) || !std::isfinite(value))
     {
-      limits.max_linear_speed = value;
-    }
-    else if (entry.first == "max_angular_speed")
-    {
-      limits.max_angular_speed = value;
-    }
-    else if (entry.first == "max_linear_acceleration")
-    {
-      limits.max_linear_acceleration = value;
-    }
-    else if (entry.first == "max_angular_acceleration")
-    {
-      limits.max_angular_acceleration = value;
+      params.fail("limits/" + entry.first, "must be a positive number");
     }
     else
     {
-      error = "unknown parameter " + where + "/" + entry.first +
-              " (expected max_linear_speed, max_angular_speed, max_linear_acceleration, max_angular_acceleration)";
-      return false;
+      *field->second = value;
     }
   }
-  return true;
 }
 
-bool readOdometryNoise(XmlRpc::XmlRpcValue& raw, const std::string& where, OdometryNoise& noise, std::string& error)
+void readOdometryNoise(ParamReader& params, OdometryNoise& noise)
 {
+  XmlRpc::XmlRpcValue raw;
+  if (!params.raw("odometry_noise", raw))
+  {
+    return;
+  }
   if (raw.getType() == XmlRpc::XmlRpcValue::TypeBoolean)
   {
     noise.enabled = static_cast<bool>(raw);
-    return true;
+    return;
   }
   if (raw.getType() != XmlRpc::XmlRpcValue::TypeStruct)
   {
-    error = "parameter " + where + " must be true, false, or a map of coefficients";
-    return false;
+    params.fail("odometry_noise", "must be true, false, or a map of coefficients");
+    return;
   }
   noise.enabled = true;
+  const std::map<std::string, double*> fields{{"linear_variance_per_meter", &noise.linear_variance_per_meter},
+                                              {"linear_variance_per_radian", &noise.linear_variance_per_radian},
+                                              {"angular_variance_per_radian", &noise.angular_variance_per_radian},
+                                              {"angular_variance_per_meter", &noise.angular_variance_per_meter},
+                                              {"linear_scale_error_std", &noise.linear_scale_error_std},
+                                              {"angular_scale_error_std", &noise.angular_scale_error_std}};
   for (auto& entry : raw)
   {
+    const std::string name = "odometry_noise/" + entry.first;
     if (entry.first == "enabled")
     {
       if (entry.second.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
       {
-        error = "parameter " + where + "/enabled must be true or false";
-        return false;
+        params.fail(name, "must be true or false");
+        continue;
       }
       noise.enabled = static_cast<bool>(entry.second);
       continue;
     }
+    const auto field = fields.find(entry.first);
     double value = 0.0;
-    if (!asNumber(entry.second, value) || !(value >= 0.0) || !std::isfinite(value))
+    if (field == fields.end())
     {
-      error = "parameter " + where + "/" + entry.first + " must be a number >= 0";
-      return false;
+      params.fail(name,
+                  "is unknown (expected enabled, linear_variance_per_meter, linear_variance_per_radian, "
+                  "angular_variance_per_radian, angular_variance_per_meter, linear_scale_error_std, "
+                  "angular_scale_error_std)");
     }
-    if (entry.first == "linear_variance_per_meter")
+    else if (!asNumber(entry.second, value) || !(value >= 0.0) || !std::isfinite(value))
     {
-      noise.linear_variance_per_meter = value;
-    }
-    else if (entry.first == "linear_variance_per_radian")
-    {
-      noise.linear_variance_per_radian = value;
-    }
-    else if (entry.first == "angular_variance_per_radian")
-    {
-      noise.angular_variance_per_radian = value;
-    }
-    else if (entry.first == "angular_variance_per_meter")
-    {
-      noise.angular_variance_per_meter = value;
-    }
-    else if (entry.first == "linear_scale_error_std")
-    {
-      noise.linear_scale_error_std = value;
-    }
-    else if (entry.first == "angular_scale_error_std")
-    {
-      noise.angular_scale_error_std = value;
+      params.fail(name, "must be a number >= 0");
     }
     else
     {
-      error = "unknown parameter " + where + "/" + entry.first +
-              " (expected enabled, linear_variance_per_meter, linear_variance_per_radian, "
-              "angular_variance_per_radian, angular_variance_per_meter, linear_scale_error_std, "
-              "angular_scale_error_std)";
-      return false;
+      *field->second = value;
     }
   }
-  return true;
+}
+
+void readFiringOrder(ParamReader& params, SonarConfig& sonar)
+{
+  XmlRpc::XmlRpcValue raw;
+  if (!params.raw("sonar_firing_order", raw))
+  {
+    return;
+  }
+  bool ok = raw.getType() == XmlRpc::XmlRpcValue::TypeArray && raw.size() == AMIGOBOT_SONAR_COUNT;
+  for (int k = 0; ok && k < raw.size(); ++k)
+  {
+    ok = raw[k].getType() == XmlRpc::XmlRpcValue::TypeInt;
+    if (ok)
+    {
+      sonar.firing_order[k] = static_cast<int>(raw[k]);
+    }
+  }
+  if (!ok)
+  {
+    params.fail("sonar_firing_order", "must be a list of the 8 integers 0..7");
+  }
+}
+
+// ~wait_for_robot_subscribers: {odom: 1, ground_truth: 2} (topics relative to each robot's namespace).
+// ~wait_for_subscribers: [{topic: /platoon/state, per_robot: 1, fixed: 1}, ...] (a list: rosparam would take a
+// map key with a slash for a parameter path).
+void readStartGate(ParamReader& params, StartGateOptions& start)
+{
+  params.boolean("start_paused", start.start_paused);
+  params.number("start_timeout", start.start_timeout);
+  XmlRpc::XmlRpcValue raw;
+  if (params.raw("wait_for_robot_subscribers", raw))
+  {
+    if (raw.getType() != XmlRpc::XmlRpcValue::TypeStruct)
+    {
+      params.fail("wait_for_robot_subscribers", "must be a map of topic (relative to each robot) -> subscribers");
+    }
+    else
+    {
+      for (auto& entry : raw)
+      {
+        if (entry.second.getType() != XmlRpc::XmlRpcValue::TypeInt)
+        {
+          params.fail("wait_for_robot_subscribers/" + entry.first, "must be an integer (minimum subscribers)");
+          continue;
+        }
+        start.robot_topics[entry.first] = static_cast<int>(entry.second);
+      }
+    }
+  }
+  if (!params.raw("wait_for_subscribers", raw))
+  {
+    return;
+  }
+  const std::string rule = "must be a list of {topic: name, fixed: n, per_robot: m} (counts: integers)";
+  if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray)
+  {
+    params.fail("wait_for_subscribers", rule);
+    return;
+  }
+  for (int i = 0; i < raw.size(); ++i)
+  {
+    const std::string name = "wait_for_subscribers[" + std::to_string(i) + "]";
+    XmlRpc::XmlRpcValue& item = raw[i];
+    if (item.getType() != XmlRpc::XmlRpcValue::TypeStruct || !item.hasMember("topic") ||
+        item["topic"].getType() != XmlRpc::XmlRpcValue::TypeString)
+    {
+      params.fail(name, rule);
+      continue;
+    }
+    SubscriberCount count;
+    bool ok = true;
+    for (auto& field : item)
+    {
+      if (field.first == "topic")
+      {
+        continue;
+      }
+      if ((field.first != "fixed" && field.first != "per_robot") ||
+          field.second.getType() != XmlRpc::XmlRpcValue::TypeInt)
+      {
+        params.fail(name + "/" + field.first, "is invalid: " + rule);
+        ok = false;
+        continue;
+      }
+      (field.first == "fixed" ? count.fixed : count.per_robot) = static_cast<int>(field.second);
+    }
+    const std::string topic = static_cast<std::string>(item["topic"]);
+    if (ok && !start.topics.emplace(topic, count).second)
+    {
+      params.fail(name, "repeats topic '" + topic + "'");
+    }
+  }
 }
 
 void setDiagonal(boost::array<double, 36>& covariance, const std::array<double, 6>& diagonal)
@@ -238,24 +329,6 @@ std::string str(const T& value)
 }
 }  // namespace
 
-/// Lock taken by ROS callbacks: announces itself so that the flat-out loop lets it in.
-class SimulatorRos::WaitingLock
-{
-public:
-  explicit WaitingLock(SimulatorRos& owner) : owner_(owner)
-  {
-    ++owner_.waiters_;
-    owner_.mutex_.lock();
-    --owner_.waiters_;
-  }
-  ~WaitingLock() { owner_.mutex_.unlock(); }
-  WaitingLock(const WaitingLock&) = delete;
-  WaitingLock& operator=(const WaitingLock&) = delete;
-
-private:
-  SimulatorRos& owner_;
-};
-
 template <typename M>
 SimulatorRos::CountedPublisher SimulatorRos::advertiseCounted(ros::NodeHandle& nh, const std::string& topic,
                                                               uint32_t queue_size)
@@ -265,6 +338,7 @@ SimulatorRos::CountedPublisher SimulatorRos::advertiseCounted(ros::NodeHandle& n
   counted.pub = nh.advertise<M>(
       topic, queue_size, [subscribers](const ros::SingleSubscriberPublisher&) { ++*subscribers; },
       [subscribers](const ros::SingleSubscriberPublisher&) { --*subscribers; });
+  own_subscriber_counts_[counted.pub.getTopic()] = subscribers;
   return counted;
 }
 
@@ -275,15 +349,12 @@ SimulatorRos::~SimulatorRos()
   stop();
 }
 
-bool SimulatorRos::readParameters(SimulatorConfig& config, std::vector<RobotSpec>& robots, std::string& world_file,
-                                  std::string& error)
+bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
 {
-  const ParamReader params(pnh_);
+  ParamReader params(pnh_);
+  SimulatorConfig& config = options.simulator;
   std::string scenario_file;
-  if (!params.text("scenario", scenario_file, error))
-  {
-    return false;
-  }
+  params.text("scenario", scenario_file);
   const bool has_robots = pnh_.hasParam("robots") || pnh_.hasParam("initial_poses");
   if (!scenario_file.empty())
   {
@@ -296,7 +367,7 @@ bool SimulatorRos::readParameters(SimulatorConfig& config, std::vector<RobotSpec
     try
     {
       const Scenario scenario = loadScenarioFile(scenario_file, config.limits);
-      robots = scenario.robots;
+      options.robots = scenario.robots;
       config.limits = scenario.limits;
     }
     catch (const std::exception& e)
@@ -361,7 +432,7 @@ bool SimulatorRos::readParameters(SimulatorConfig& config, std::vector<RobotSpec
     }
     try
     {
-      robots = makeRobotSpecs(names, poses);
+      options.robots = makeRobotSpecs(names, poses);
     }
     catch (const std::exception& e)
     {
@@ -371,96 +442,56 @@ bool SimulatorRos::readParameters(SimulatorConfig& config, std::vector<RobotSpec
     }
   }
 
-  XmlRpc::XmlRpcValue raw;
-  if (pnh_.getParam("limits", raw) && !readLimitsMap(raw, params.resolve("limits"), config.limits, error))
+  readLimitsMap(params, config.limits);
+  readOdometryNoise(params, config.odometry_noise);
+  readFiringOrder(params, config.sonar);
+  readStartGate(params, options.start);
+  params.number("step", config.step);
+  params.number("watchdog_timeout", config.watchdog_timeout);
+  params.number("rate_factor", options.rate_factor);
+  params.number("publish_rate", options.publish_rate);
+  params.number("seed", options.seed);
+  params.number("sonar_rate", config.sonar.rate);
+  params.number("sonar_beam_width_deg", options.sonar_beam_width_deg);
+  params.number("sonar_ray_spacing_deg", options.sonar_ray_spacing_deg);
+  params.number("sonar_max_range", config.sonar.max_range);
+  params.number("sonar_min_range", config.sonar.min_range);
+  params.number("sonar_noise_std", config.sonar.range_noise_std);
+  params.boolean("sonar_sequential", config.sonar.sequential);
+  params.boolean("lockstep", options.lockstep);
+  params.boolean("motors_enabled", config.motors_enabled);
+  params.text("world", options.world_file);
+  params.text("map_frame", options.map_frame);
+  // Type errors first, then the range rules of the core (a parameter with a type error keeps its default there,
+  // so it is reported once).
+  std::string problems = params.errors();
+  std::istringstream rules(options.validate());
+  for (std::string line; std::getline(rules, line);)
   {
+    problems += "parameter " + pnh_.getNamespace() + "/" + line + "\n";
+  }
+  if (!problems.empty())
+  {
+    problems.pop_back();  // the last newline
+    error = problems;
     return false;
   }
-  if (pnh_.getParam("odometry_noise", raw) &&
-      !readOdometryNoise(raw, params.resolve("odometry_noise"), config.odometry_noise, error))
-  {
-    return false;
-  }
-  double beam_width_deg = config.sonar.beam_width / DEG;
-  double ray_spacing_deg = config.sonar.ray_spacing / DEG;
-  double seed = static_cast<double>(config.seed);
-  double publish_rate = 50.0;
-  if (!params.number("step", config.step, error) ||
-      !params.number("watchdog_timeout", config.watchdog_timeout, error) ||
-      !params.number("rate_factor", rate_factor_, error) || !params.number("publish_rate", publish_rate, error) ||
-      !params.number("seed", seed, error) || !params.number("sonar_rate", config.sonar.rate, error) ||
-      !params.number("sonar_beam_width_deg", beam_width_deg, error) ||
-      !params.number("sonar_ray_spacing_deg", ray_spacing_deg, error) ||
-      !params.number("sonar_max_range", config.sonar.max_range, error) ||
-      !params.number("sonar_min_range", config.sonar.min_range, error) ||
-      !params.number("sonar_noise_std", config.sonar.range_noise_std, error) ||
-      !params.boolean("sonar_sequential", config.sonar.sequential, error) ||
-      !params.boolean("lockstep", lockstep_, error) ||
-      !params.boolean("motors_enabled", config.motors_enabled, error) || !params.text("world", world_file, error) ||
-      !params.text("map_frame", map_frame_, error))
-  {
-    return false;
-  }
-  config.sonar.beam_width = beam_width_deg * DEG;
-  config.sonar.ray_spacing = ray_spacing_deg * DEG;
-  if (pnh_.getParam("sonar_firing_order", raw))
-  {
-    bool ok = raw.getType() == XmlRpc::XmlRpcValue::TypeArray && raw.size() == AMIGOBOT_SONAR_COUNT;
-    for (int k = 0; ok && k < raw.size(); ++k)
-    {
-      ok = raw[k].getType() == XmlRpc::XmlRpcValue::TypeInt;
-      if (ok)
-      {
-        config.sonar.firing_order[k] = static_cast<int>(raw[k]);
-      }
-    }
-    if (!ok)
-    {
-      error = "parameter " + params.resolve("sonar_firing_order") + " must be a list of the 8 integers 0..7";
-      return false;
-    }
-  }
-  if (!(rate_factor_ >= 0.0))
-  {
-    error = "parameter " + params.resolve("rate_factor") + " must be >= 0 (1 = real time, 0 = as fast as possible)";
-    return false;
-  }
-  if (!(seed >= 0.0) || seed != std::floor(seed))
-  {
-    error = "parameter " + params.resolve("seed") + " must be an integer >= 0";
-    return false;
-  }
-  config.seed = static_cast<uint64_t>(seed);
-  if (!(publish_rate > 0.0))
-  {
-    error = "parameter " + params.resolve("publish_rate") + " must be > 0 (Hz of simulated time)";
-    return false;
-  }
-  if (config.step > 0.0)
-  {
-    publish_every_ = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(1.0 / (publish_rate * config.step))));
-    diagnostics_every_ = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(1.0 / config.step)));
-  }
-  if (map_frame_.empty())
-  {
-    error = "parameter " + params.resolve("map_frame") + " must not be empty";
-    return false;
-  }
+  options.applyDerived();
   return true;
 }
 
 bool SimulatorRos::init(std::string& error)
 {
-  SimulatorConfig config;
-  std::vector<RobotSpec> robots;
-  std::string world_file;
-  if (!readParameters(config, robots, world_file, error))
+  if (!readParameters(options_, error))
   {
     return false;
   }
+  const SimulatorConfig& config = options_.simulator;
+  const std::vector<RobotSpec>& robots = options_.robots;
   try
   {
-    world_ = world_file.empty() ? std::make_shared<World>() : std::make_shared<World>(loadWorldFile(world_file));
+    world_ = options_.world_file.empty() ? std::make_shared<World>() :
+                                           std::make_shared<World>(loadWorldFile(options_.world_file));
   }
   catch (const std::exception& e)
   {
@@ -476,6 +507,8 @@ bool SimulatorRos::init(std::string& error)
     error = std::string("invalid simulator parameters: ") + e.what();
     return false;
   }
+  publish_every_ = options_.publishEvery();
+  diagnostics_every_ = options_.diagnosticsEvery();
   for (size_t i = 0; i < robots.size(); ++i)
   {
     for (size_t j = i + 1; j < robots.size(); ++j)
@@ -505,13 +538,13 @@ bool SimulatorRos::init(std::string& error)
   publishMap();
   publishCollisions();
   ROS_INFO(
-      "amigobot_sim: %zu robots, step %.4f s, rate_factor %g%s, odometry noise %s, sonar %g Hz per transducer"
+      "amigobot_sim: %zu robots, step %.4f s, rate_factor %g%s%s, odometry noise %s, sonar %g Hz per transducer"
       " (%s), world %s, limits v %.3f m/s w %.3f rad/s a %.3f m/s^2 alpha %.3f rad/s^2",
-      robots.size(), config.step, rate_factor_, lockstep_ ? " (lock-step: advances only on ~step)" : "",
-      config.odometry_noise.enabled ? "on" : "off", config.sonar.rate,
-      config.sonar.sequential ? "sequential" : "simultaneous", world_file.empty() ? "empty" : world_file.c_str(),
-      config.limits.max_linear_speed, config.limits.max_angular_speed, config.limits.max_linear_acceleration,
-      config.limits.max_angular_acceleration);
+      robots.size(), config.step, options_.rate_factor, options_.lockstep ? " (lock-step: advances only on ~step)" : "",
+      options_.start.start_paused ? " (start paused)" : "", config.odometry_noise.enabled ? "on" : "off",
+      config.sonar.rate, config.sonar.sequential ? "sequential" : "simultaneous",
+      options_.world_file.empty() ? "empty" : options_.world_file.c_str(), config.limits.max_linear_speed,
+      config.limits.max_angular_speed, config.limits.max_linear_acceleration, config.limits.max_angular_acceleration);
   return true;
 }
 
@@ -548,87 +581,98 @@ void SimulatorRos::advertise()
         ros::TransportHints().tcpNoDelay());
     io.enable_motors = robot_nh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
         "enable_motors", [this, i](std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
-          WaitingLock lock(*this);
-          sim_->setMotorsEnabled(i, req.data);
-          res.success = true;
-          res.message = io_[i].name + (req.data ? ": motors enabled" : ": motors disabled");
-          ROS_INFO("amigobot_sim: %s", res.message.c_str());
-          return true;
+          return onEnableMotors(i, req, res);
         });
     const bool noisy = config.odometry_noise.enabled;
     io.odom_msg.header.frame_id = io.name + "/odom";
     io.odom_msg.child_frame_id = io.name + "/base_link";
     setDiagonal(io.odom_msg.twist.covariance,
                 {noisy ? 1e-4 : 1e-9, 1e-9, 1e6, 1e6, 1e6, noisy ? 1e-3 : 1e-9});  // vy is known to be 0
-    io.ground_truth_msg.header.frame_id = map_frame_;
+    io.ground_truth_msg.header.frame_id = options_.map_frame;
     io.ground_truth_msg.child_frame_id = io.name + "/base_link";
     transforms_.transforms[i].header.frame_id = io.name + "/odom";
     transforms_.transforms[i].child_frame_id = io.name + "/base_link";
   }
-  reset_srv_ = pnh_.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
-      "reset", [this](std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
-        WaitingLock lock(*this);
-        sim_->resetRobots();
-        ROS_INFO("amigobot_sim: robots reset to their initial poses at t = %.3f s", sim_->time());
-        publishStates();
-        return true;
-      });
-  set_pose_srv_ = pnh_.advertiseService<SetPose::Request, SetPose::Response>(
-      "set_pose", [this](SetPose::Request& req, SetPose::Response& res) {
-        WaitingLock lock(*this);
-        const long index = sim_->find(req.robot);
-        if (index < 0)
-        {
-          res.success = false;
-          res.message = "unknown robot '" + req.robot + "'";
-        }
-        else if (!sim_->setPose(static_cast<size_t>(index), {req.x, req.y, req.theta}))
-        {
-          res.success = false;
-          res.message = "pose must be finite";
-        }
-        else
-        {
-          res.success = true;
-          res.message = req.robot + " moved";
-          publishStates();
-        }
-        if (!res.success)
-        {
-          ROS_ERROR("amigobot_sim: set_pose refused: %s", res.message.c_str());
-        }
-        return true;
-      });
-  step_srv_ =
-      pnh_.advertiseService<Step::Request, Step::Response>("step", [this](Step::Request& req, Step::Response& res) {
-        WaitingLock lock(*this);
-        uint64_t steps = req.steps;
-        if (steps == 0 && std::isfinite(req.duration) && req.duration > 0.0)
-        {
-          steps = static_cast<uint64_t>(std::llround(req.duration / sim_->config().step));
-        }
-        if (!lockstep_)
-        {
-          res.success = false;
-          res.message = "not in lock-step mode (set ~lockstep: true)";
-        }
-        else if (steps == 0)
-        {
-          res.success = false;
-          res.message = "give steps > 0 or a finite duration > 0";
-        }
-        else
-        {
-          for (uint64_t k = 0; k < steps; ++k)
-          {
-            stepAndPublish();
-          }
-          res.success = true;
-          res.message = "advanced " + std::to_string(steps) + " steps";
-        }
-        res.time = sim_->time();
-        return true;
-      });
+  reset_srv_ = pnh_.advertiseService("reset", &SimulatorRos::onReset, this);
+  set_pose_srv_ = pnh_.advertiseService("set_pose", &SimulatorRos::onSetPose, this);
+  step_srv_ = pnh_.advertiseService("step", &SimulatorRos::onStep, this);
+}
+
+bool SimulatorRos::onEnableMotors(size_t robot, std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res)
+{
+  StepLock::CallbackLock lock(lock_);
+  sim_->setMotorsEnabled(robot, req.data);
+  res.success = true;
+  res.message = io_[robot].name + (req.data ? ": motors enabled" : ": motors disabled");
+  ROS_INFO("amigobot_sim: %s", res.message.c_str());
+  return true;
+}
+
+bool SimulatorRos::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&)
+{
+  StepLock::CallbackLock lock(lock_);
+  sim_->resetRobots();
+  ROS_INFO("amigobot_sim: robots reset to their initial poses at t = %.3f s", sim_->time());
+  publishStates();
+  return true;
+}
+
+bool SimulatorRos::onSetPose(SetPose::Request& req, SetPose::Response& res)
+{
+  StepLock::CallbackLock lock(lock_);
+  const long index = sim_->find(req.robot);
+  if (index < 0)
+  {
+    res.success = false;
+    res.message = "unknown robot '" + req.robot + "'";
+  }
+  else if (!sim_->setPose(static_cast<size_t>(index), {req.x, req.y, req.theta}))
+  {
+    res.success = false;
+    res.message = "pose must be finite";
+  }
+  else
+  {
+    res.success = true;
+    res.message = req.robot + " moved";
+    publishStates();
+  }
+  if (!res.success)
+  {
+    ROS_ERROR("amigobot_sim: set_pose refused: %s", res.message.c_str());
+  }
+  return true;
+}
+
+bool SimulatorRos::onStep(Step::Request& req, Step::Response& res)
+{
+  StepLock::CallbackLock lock(lock_);
+  uint64_t steps = req.steps;
+  if (steps == 0 && std::isfinite(req.duration) && req.duration > 0.0)
+  {
+    steps = static_cast<uint64_t>(std::llround(req.duration / sim_->config().step));
+  }
+  if (!options_.lockstep)
+  {
+    res.success = false;
+    res.message = "not in lock-step mode (set ~lockstep: true)";
+  }
+  else if (steps == 0)
+  {
+    res.success = false;
+    res.message = "give steps > 0 or a finite duration > 0";
+  }
+  else
+  {
+    for (uint64_t k = 0; k < steps; ++k)
+    {
+      stepAndPublish();
+    }
+    res.success = true;
+    res.message = "advanced " + std::to_string(steps) + " steps";
+  }
+  res.time = sim_->time();
+  return true;
 }
 
 void SimulatorRos::publishStatic()
@@ -642,7 +686,7 @@ void SimulatorRos::publishStatic()
     const Pose2D& start = sim_->spec(i).initial_pose;
     geometry_msgs::TransformStamped t;
     t.header.stamp = stamp;
-    t.header.frame_id = map_frame_;
+    t.header.frame_id = options_.map_frame;
     t.child_frame_id = name + "/odom";
     t.transform.translation.x = start.x;
     t.transform.translation.y = start.y;
@@ -664,7 +708,7 @@ void SimulatorRos::publishStatic()
 void SimulatorRos::publishMap()
 {
   nav_msgs::OccupancyGrid map;
-  map.header.frame_id = map_frame_;
+  map.header.frame_id = options_.map_frame;
   map.header.stamp = toRosTime(sim_->time());
   const World& world = *world_;
   if (!world.empty())
@@ -721,7 +765,7 @@ void SimulatorRos::publishMap()
 
 void SimulatorRos::onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr& msg)
 {
-  WaitingLock lock(*this);
+  StepLock::CallbackLock lock(lock_);
   if (!sim_->setCommand(robot, msg->linear.x, msg->angular.z))
   {
     ROS_ERROR_THROTTLE(1.0,
@@ -733,89 +777,214 @@ void SimulatorRos::onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr&
 
 void SimulatorRos::start()
 {
-  if (!sim_ || running_)
+  if (!sim_ || pacer_ || options_.lockstep)
   {
     return;
   }
-  running_ = true;
-  thread_ = std::thread([this] { loop(); });
+  Pacer::Hooks hooks;
+  hooks.sim_time = [this] { return sim_->time(); };
+  hooks.step = [this] { stepAndPublish(); };
+  hooks.keep_running = [] { return ros::ok(); };
+  hooks.before_start = [this] { return waitForStart(); };
+  pacer_ = std::make_unique<Pacer>(lock_, sim_->config().step, options_.rate_factor, std::move(hooks));
+  pacer_->start();
 }
 
 void SimulatorRos::stop()
 {
-  running_ = false;
-  if (thread_.joinable())
+  if (pacer_)
   {
-    thread_.join();
+    pacer_->stop();
   }
 }
 
 void SimulatorRos::setCommand(size_t robot, double v, double omega)
 {
-  WaitingLock lock(*this);
+  StepLock::CallbackLock lock(lock_);
   sim_->setCommand(robot, v, omega);
 }
 
 void SimulatorRos::runSteps(uint64_t n)
 {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(lock_.mutex());
   for (uint64_t k = 0; k < n; ++k)
   {
     stepAndPublish();
   }
 }
 
-void SimulatorRos::loop()
+bool SimulatorRos::waitForStart()
 {
   using Clock = std::chrono::steady_clock;
-  const double dt = sim_->config().step;
-  Clock::time_point wall_anchor = Clock::now();
-  double sim_anchor = sim_->time();
+  if (options_.start.start_paused)
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    rtf_wall_start_ = wall_anchor;
-    rtf_sim_start_ = sim_anchor;
+    std::vector<std::string> names;
+    for (const RobotIo& io : io_)
+    {
+      names.push_back(io.name);
+    }
+    std::vector<SubscriberRequirement> requirements = expandRequirements(options_.start, names);
+    std::vector<std::string> topics;
+    std::string listing;
+    for (SubscriberRequirement& requirement : requirements)
+    {
+      requirement.topic = nh_.resolveName(requirement.topic);
+      topics.push_back(requirement.topic);
+      listing += (listing.empty() ? "" : ", ") + requirement.topic + " " + std::to_string(requirement.minimum);
+    }
+    StartGate gate(std::move(requirements), options_.start.start_timeout, options_.start.report_period);
+    ROS_INFO("amigobot_sim: start paused: /clock held at 0 until these topics have connected subscribers: %s",
+             listing.c_str());
+    const Clock::time_point began = Clock::now();
+    const Clock::duration poll_period = std::chrono::milliseconds(50);
+    while (true)
+    {
+      if (!pacer_->running() || !ros::ok())
+      {
+        return false;
+      }
+      publishClock();  // at 0: nodes that wait for a valid time see that time is simulated
+      const double elapsed = std::chrono::duration<double>(Clock::now() - began).count();
+      std::string report;
+      const StartGate::Verdict verdict = gate.update(elapsed, countSubscribers(topics), report);
+      if (verdict == StartGate::Verdict::START)
+      {
+        ROS_INFO("amigobot_sim: every required subscriber connected after %.2f s (wall); the clock starts", elapsed);
+        break;
+      }
+      if (verdict == StartGate::Verdict::GIVE_UP)
+      {
+        ROS_FATAL("amigobot_sim: %s", report.c_str());
+        start_failed_ = true;
+        ros::requestShutdown();
+        return false;
+      }
+      if (!report.empty())
+      {
+        ROS_INFO("amigobot_sim: %s", report.c_str());
+      }
+      std::this_thread::sleep_for(poll_period);
+    }
   }
-  while (running_ && ros::ok())
+  std::lock_guard<std::mutex> lock(lock_.mutex());
+  rtf_wall_start_ = Clock::now();
+  rtf_sim_start_ = sim_->time();
+  publishStates();  // the initial state, stamped with the start time, before the first step
+  return true;
+}
+
+std::vector<int> SimulatorRos::countSubscribers(const std::vector<std::string>& topics)
+{
+  std::vector<int> counts(topics.size(), 0);
+  std::set<std::string> foreign;
+  for (size_t k = 0; k < topics.size(); ++k)
   {
-    if (lockstep_)
+    const auto own = own_subscriber_counts_.find(topics[k]);
+    if (own != own_subscriber_counts_.end())
     {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      continue;
+      counts[k] = own->second->load();
     }
-    if (rate_factor_ <= 0.0)
+    else
     {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        stepAndPublish();
-      }
-      while (waiters_.load() > 0 && running_)
-      {
-        std::this_thread::yield();
-      }
-      continue;
+      foreign.insert(topics[k]);
     }
-    const Clock::time_point now = Clock::now();
-    const double target = sim_anchor + std::chrono::duration<double>(now - wall_anchor).count() * rate_factor_;
-    std::unique_lock<std::mutex> lock(mutex_);
-    const double next = sim_->time() + dt;
-    if (next <= target + 1e-12)
-    {
-      stepAndPublish();
-      lock.unlock();
-      // More than 0.5 s (wall) behind: the machine cannot keep up; re-anchor instead of racing to catch up.
-      if ((target - next) / rate_factor_ > 0.5)
-      {
-        wall_anchor = Clock::now();
-        sim_anchor = next;
-      }
-      continue;
-    }
-    lock.unlock();
-    const auto due = wall_anchor + std::chrono::duration_cast<Clock::duration>(
-                                       std::chrono::duration<double>((next - sim_anchor) / rate_factor_));
-    std::this_thread::sleep_until(due);
   }
+  if (foreign.empty())
+  {
+    return counts;
+  }
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  if (!ros::master::execute("getSystemState", args, result, payload, false))
+  {
+    return counts;  // no master answer this time: not ready
+  }
+  // Publishers per foreign topic, then each publisher's outgoing connections (bus info: [id, destination,
+  // direction, transport, topic, connected, ...]) per topic.
+  std::map<std::string, std::vector<std::string>> publishers;
+  XmlRpc::XmlRpcValue& publications = payload[0];
+  for (int i = 0; i < publications.size(); ++i)
+  {
+    const std::string topic = static_cast<std::string>(publications[i][0]);
+    if (foreign.count(topic))
+    {
+      for (int j = 0; j < publications[i][1].size(); ++j)
+      {
+        publishers[topic].push_back(static_cast<std::string>(publications[i][1][j]));
+      }
+    }
+  }
+  std::map<std::string, std::map<std::string, int>> links;  // node -> topic -> outgoing connections
+  for (const auto& entry : publishers)
+  {
+    for (const std::string& node : entry.second)
+    {
+      if (links.count(node))
+      {
+        continue;
+      }
+      std::map<std::string, int>& node_links = links[node];
+      XmlRpc::XmlRpcValue lookup_args, lookup_result, uri;
+      lookup_args[0] = ros::this_node::getName();
+      lookup_args[1] = node;
+      std::string host;
+      uint32_t port = 0;
+      if (!ros::master::execute("lookupNode", lookup_args, lookup_result, uri, false) ||
+          !ros::network::splitURI(static_cast<std::string>(uri), host, port))
+      {
+        continue;
+      }
+      XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+      XmlRpc::XmlRpcValue info_args, info;
+      info_args[0] = ros::this_node::getName();
+      if (!client.execute("getBusInfo", info_args, info) || client.isFault() ||
+          info.getType() != XmlRpc::XmlRpcValue::TypeArray || info.size() < 3 ||
+          info[2].getType() != XmlRpc::XmlRpcValue::TypeArray)
+      {
+        continue;
+      }
+      for (int i = 0; i < info[2].size(); ++i)
+      {
+        XmlRpc::XmlRpcValue& connection = info[2][i];
+        if (connection.getType() != XmlRpc::XmlRpcValue::TypeArray || connection.size() < 5 ||
+            connection[2].getType() != XmlRpc::XmlRpcValue::TypeString ||
+            connection[4].getType() != XmlRpc::XmlRpcValue::TypeString)
+        {
+          continue;
+        }
+        const bool connected = connection.size() < 6 || connection[5].getType() != XmlRpc::XmlRpcValue::TypeBoolean ||
+                               static_cast<bool>(connection[5]);
+        if (static_cast<std::string>(connection[2]) == "o" && connected)
+        {
+          ++node_links[static_cast<std::string>(connection[4])];
+        }
+      }
+    }
+  }
+  for (size_t k = 0; k < topics.size(); ++k)
+  {
+    const auto entry = publishers.find(topics[k]);
+    if (!foreign.count(topics[k]) || entry == publishers.end())
+    {
+      continue;
+    }
+    int smallest = std::numeric_limits<int>::max();
+    for (const std::string& node : entry->second)
+    {
+      const auto& node_links = links[node];
+      const auto count = node_links.find(topics[k]);
+      smallest = std::min(smallest, count == node_links.end() ? 0 : count->second);
+    }
+    counts[k] = smallest;
+  }
+  return counts;
+}
+
+void SimulatorRos::publishClock()
+{
+  rosgraph_msgs::Clock clock;
+  clock.clock = toRosTime(sim_->time());
+  clock_pub_.publish(clock);
 }
 
 void SimulatorRos::stepAndPublish()
@@ -824,10 +993,7 @@ void SimulatorRos::stepAndPublish()
   const auto t0 = Clock::now();
   sim_->step();
   const auto t1 = Clock::now();
-  const ros::Time stamp = toRosTime(sim_->time());
-  rosgraph_msgs::Clock clock;
-  clock.clock = stamp;
-  clock_pub_.publish(clock);
+  publishClock();
   if (sim_->stepCount() % publish_every_ == 0)
   {
     publishStates();
@@ -924,7 +1090,7 @@ void SimulatorRos::publishDiagnostics()
 {
   const auto now = std::chrono::steady_clock::now();
   const double wall = std::chrono::duration<double>(now - rtf_wall_start_).count();
-  if (wall > 0.0 && !lockstep_)
+  if (wall > 0.0 && !options_.lockstep)
   {
     real_time_factor_ = (sim_->time() - rtf_sim_start_) / wall;
   }
@@ -943,14 +1109,15 @@ void SimulatorRos::publishDiagnostics()
     global.level = diagnostic_msgs::DiagnosticStatus::WARN;
     global.message = str(sim_->collisionCount()) + " collisions";
   }
-  else if (!lockstep_ && rate_factor_ > 0.0 && real_time_factor_ < 0.9 * rate_factor_)
+  else if (!options_.lockstep && options_.rate_factor > 0.0 && real_time_factor_ < 0.9 * options_.rate_factor)
   {
     global.level = diagnostic_msgs::DiagnosticStatus::WARN;
     global.message = "slower than requested";
   }
   global.values.push_back(keyValue("sim_time", str(sim_->time())));
   global.values.push_back(keyValue("real_time_factor", str(real_time_factor_)));
-  global.values.push_back(keyValue("requested_rate_factor", lockstep_ ? "lockstep" : str(rate_factor_)));
+  global.values.push_back(
+      keyValue("requested_rate_factor", options_.lockstep ? "lockstep" : str(options_.rate_factor)));
   global.values.push_back(keyValue("collisions", str(sim_->collisionCount())));
   global.values.push_back(keyValue("robots", str(sim_->robotCount())));
   array.status.push_back(global);

@@ -1,16 +1,15 @@
 // ROS shell around amigobot_sim::Simulator: parameters, per-robot topics/services (DESIGN.md section 3), /clock,
-// tf, /map, diagnostics, and the pacing loop (real time x rate_factor, flat out, or lock-step by service).
-// Used by both the node (amigobot_sim_node) and the nodelet (amigobot_sim/Simulator).
+// tf, /map, diagnostics, the start-paused wait and the pacing thread (real time x rate_factor, flat out, or
+// lock-step by service). Used by both the node (amigobot_sim_node) and the nodelet (amigobot_sim/Simulator).
 #ifndef AMIGOBOT_SIM_ROS_SIMULATOR_ROS_H
 #define AMIGOBOT_SIM_ROS_SIMULATOR_ROS_H
 
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <amigobot_sim/SetPose.h>
@@ -24,6 +23,8 @@
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
+#include "amigobot_sim/pacer.h"
+#include "amigobot_sim/sim_options.h"
 #include "amigobot_sim/simulator.h"
 
 namespace amigobot_sim
@@ -38,11 +39,14 @@ public:
   SimulatorRos& operator=(const SimulatorRos&) = delete;
 
   /// Reads and validates every parameter, builds the world and the robots, advertises everything and publishes the
-  /// latched/static data. Returns false with a message naming the parameter on any problem (nothing is started).
+  /// latched/static data. Returns false with a message naming the parameter(s) on any problem (nothing started).
   bool init(std::string& error);
-  /// Starts the pacing thread (does nothing in lock-step mode but publish diagnostics).
+  /// Starts the pacing thread, which first holds the clock at 0 while ~start_paused waits for subscribers (does
+  /// nothing in lock-step mode).
   void start();
   void stop();
+  /// True once the start-paused wait gave up (~start_timeout); the simulator then requested a ROS shutdown.
+  bool startFailed() const { return start_failed_.load(); }
 
   /// Sets a robot's command as a cmd_vel message would (for the benchmark).
   void setCommand(size_t robot, double v, double omega);
@@ -63,7 +67,7 @@ private:
     bool wanted() const { return subscribers->load(std::memory_order_relaxed) > 0; }
   };
   template <typename M>
-  static CountedPublisher advertiseCounted(ros::NodeHandle& nh, const std::string& topic, uint32_t queue_size);
+  CountedPublisher advertiseCounted(ros::NodeHandle& nh, const std::string& topic, uint32_t queue_size);
 
   struct RobotIo
   {
@@ -78,26 +82,37 @@ private:
     std::array<sensor_msgs::Range, AMIGOBOT_SONAR_COUNT> range_msgs;
   };
 
-  bool readParameters(SimulatorConfig& config, std::vector<RobotSpec>& robots, std::string& world_file,
-                      std::string& error);
+  bool readParameters(SimOptions& options, std::string& error);
   void advertise();
   void publishStatic();
   void publishMap();
-  void loop();
-  void stepAndPublish();  // caller holds mutex_
+
+  /// Start-paused: publishes /clock = 0 and polls the subscriber counts until every requirement is met (true),
+  /// ~start_timeout passes (false: ROS_FATAL, shutdown requested) or the simulator stops (false).
+  bool waitForStart();
+  /// Connected subscribers per resolved topic: the simulator's own publications from their connect callbacks,
+  /// other topics from their publishers' XML-RPC getBusInfo (what `rosnode info` shows), the smallest over several
+  /// publishers (each must reach them), 0 while nobody publishes the topic.
+  std::vector<int> countSubscribers(const std::vector<std::string>& topics);
+
+  void stepAndPublish();  // caller holds the step lock
+  void publishClock();
   void publishStates();
   void publishDiagnostics();
   void publishCollisions();
+
   void onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr& msg);
+  bool onEnableMotors(size_t robot, std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
+  bool onReset(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
+  bool onSetPose(SetPose::Request& req, SetPose::Response& res);
+  bool onStep(Step::Request& req, Step::Response& res);
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
+  SimOptions options_;
   std::unique_ptr<Simulator> sim_;
   std::shared_ptr<const World> world_;
   std::vector<RobotIo> io_;
-  std::string map_frame_{"map"};
-  double rate_factor_{1.0};
-  bool lockstep_{false};
   uint64_t publish_every_{2};        ///< steps between odom/tf/ground_truth messages
   uint64_t diagnostics_every_{100};  ///< steps between diagnostics
   ros::Publisher clock_pub_;
@@ -110,13 +125,12 @@ private:
   CountedPublisher tf_pub_;  ///< /tf (what tf2_ros::TransformBroadcaster does, plus the subscriber count)
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
   tf2_msgs::TFMessage transforms_;
+  /// Resolved topic -> connected subscribers, for every counted publication (the start-paused wait).
+  std::map<std::string, std::shared_ptr<std::atomic<int>>> own_subscriber_counts_;
 
-  std::mutex mutex_;
-  /// Callbacks waiting for mutex_: the flat-out loop steps aside for them (std::mutex is not fair).
-  std::atomic<int> waiters_{0};
-  class WaitingLock;
-  std::thread thread_;
-  std::atomic<bool> running_{false};
+  StepLock lock_;
+  std::unique_ptr<Pacer> pacer_;
+  std::atomic<bool> start_failed_{false};
   double core_seconds_{0.0};
   double publish_seconds_{0.0};
   // Real-time factor over the last diagnostics period.

@@ -1,0 +1,42 @@
+// Everything the ROS shell is configured with, as plain values, and their range rules: the shell reads the
+// parameters (type errors are its job), validate() here judges the values, so the rules are testable without a
+// roscore (as amigobot_driver's ClientOptions::validate).
+#ifndef AMIGOBOT_SIM_SIM_OPTIONS_H
+#define AMIGOBOT_SIM_SIM_OPTIONS_H
+
+#include <string>
+#include <vector>
+
+#include "amigobot_sim/simulator.h"
+#include "amigobot_sim/start_gate.h"
+
+namespace amigobot_sim
+{
+struct SimOptions
+{
+  SimulatorConfig simulator;
+  std::vector<RobotSpec> robots;
+  std::string world_file;     ///< empty: no obstacles
+  double rate_factor{1.0};    ///< 1 real time, k times faster, 0 as fast as possible
+  bool lockstep{false};       ///< advance only through the ~step service
+  double publish_rate{50.0};  ///< odom/tf/ground_truth [Hz of simulated time]
+  double seed{1.0};           ///< read as a number; must be an integer >= 0 (copied to simulator.seed)
+  double sonar_beam_width_deg{30.0};
+  double sonar_ray_spacing_deg{1.0};
+  std::string map_frame{"map"};
+  StartGateOptions start;
+
+  /// Empty if valid; otherwise one line per problem, "<parameter> = <value> is invalid: <rule>" (parameter names
+  /// as the shell's private parameters). Includes the simulator's own rules (validate(SimulatorConfig)) on the
+  /// configuration that applyDerived() would produce.
+  std::string validate() const;
+  /// Copies the derived values into `simulator` (seed, sonar angles in rad); call after validate() passed.
+  void applyDerived();
+  /// Physics steps between odom/tf/ground_truth messages, and between diagnostics (1 Hz simulated).
+  uint64_t publishEvery() const;
+  uint64_t diagnosticsEvery() const;
+};
+
+}  // namespace amigobot_sim
+
+#endif  // AMIGOBOT_SIM_SIM_OPTIONS_H
