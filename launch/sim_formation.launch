@@ -22,6 +22,10 @@
   <arg name="spawn_controllers" default="true" doc="false: start the observer controllers yourself"/>
   <arg name="manager" default="formation_manager"/>
   <arg name="broadcast_topic" default="/platoon/state" doc="where the broadcaster publishes (tests relay it)"/>
+  <arg name="start_paused" default="true" doc="hold the clock at 0 until every node below listens"/>
+  <arg name="start_timeout" default="0" doc="[s] wall to wait for them before giving up (the launch ends); 0: forever"/>
+  <arg name="listeners" default="0" doc="other nodes to wait for that subscribe to every robot's ground_truth, cmd_vel,
+       observer_state and to the broadcast (a test's checker, a recorder)"/>
   <!-- Fails at parse time with "... is not in list" for any other mode. -->
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
 
@@ -32,6 +36,43 @@
   <!-- The robots launched (checked against the design by every component). -->
   <rosparam command="load" file="$(arg spec)" ns="/formation/spec"/>
 
+  <!-- Start paused: the simulator holds /clock at 0 until these subscriptions are connected, so that every run
+       starts at t = 0 with every node listening. Who subscribes (src/formation_control/src/ros): the broadcaster
+       to each robot's ground_truth (pose_source ground_truth) or /tf (pose_source tf) and observer_state; each
+       observer controller to its odom and to the broadcast, which it subscribes to last, and it publishes cmd_vel
+       (subscribed by the simulator) and observer_state; the centralized controller only to the broadcast.
+       Counting the broadcast's subscribers at its publisher also means the broadcaster is up. -->
+  <arg name="decentralized" value="$(eval mode == 'decentralized')"/>
+  <arg name="relayed" value="$(eval broadcast_topic != '/platoon/state')"/>
+  <arg name="wait_ground_truth" value="$(eval int(pose_source == 'ground_truth') + int(listeners))"/>
+  <arg name="wait_odom" value="$(eval int(mode == 'decentralized'))"/>
+  <arg name="wait_cmd_vel" value="$(eval 1 + int(listeners))"/>
+  <arg name="wait_observer_state" value="$(eval 1 + int(listeners))"/>
+  <arg name="wait_state_per_robot" value="$(eval int(mode == 'decentralized'))"/>
+  <arg name="wait_state_fixed" value="$(eval int(mode == 'centralized') + (0 if broadcast_topic != '/platoon/state' else int(listeners)))"/>
+  <arg name="wait_relayed" value="$(eval int(listeners) if broadcast_topic != '/platoon/state' else 0)"/>
+  <arg name="wait_tf" value="$(eval int(pose_source == 'tf'))"/>
+  <rosparam if="$(arg start_paused)" ns="/amigobot_sim" subst_value="true">
+    start_paused: true
+    start_timeout: $(arg start_timeout)
+    wait_for_robot_subscribers:
+      ground_truth: $(arg wait_ground_truth)
+      odom: $(arg wait_odom)
+      cmd_vel: $(arg wait_cmd_vel)
+      observer_state: $(arg wait_observer_state)
+  </rosparam>
+  <rosparam if="$(eval start_paused and not relayed)" ns="/amigobot_sim" subst_value="true">
+    wait_for_subscribers:
+      - {topic: /platoon/state, per_robot: $(arg wait_state_per_robot), fixed: $(arg wait_state_fixed)}
+      - {topic: /tf, fixed: $(arg wait_tf)}
+  </rosparam>
+  <!-- A test relays the broadcast (broadcast_topic -> /platoon/state): its listeners take the broadcaster's topic. -->
+  <rosparam if="$(eval start_paused and relayed)" ns="/amigobot_sim" subst_value="true">
+    wait_for_subscribers:
+      - {topic: /platoon/state, per_robot: $(arg wait_state_per_robot), fixed: $(arg wait_state_fixed)}
+      - {topic: $(arg broadcast_topic), fixed: $(arg wait_relayed)}
+      - {topic: /tf, fixed: $(arg wait_tf)}
+  </rosparam>
   <include file="$(find amigobot_sim)/launch/amigobot_sim.launch">
     <arg name="scenario" value="$(arg spec)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/>
@@ -70,7 +111,9 @@
   </group>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(dirname)/../rviz/formation.rviz"/>
-  <!-- What the figures need: the broadcast, every robot's ground truth, commands and observer state, the log. -->
+  <!-- What the figures need: the broadcast, every robot's ground truth, commands and observer state, the log.
+       Not waited for: rosbag subscribes to regex matches only once the clock runs (it waits for a valid time);
+       launch/main_job.launch records named topics and is waited for. -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
         args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|observer_state)'"/>
 </launch>

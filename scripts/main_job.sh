@@ -44,9 +44,6 @@ fi
 # The runs: scenario, mode, simulated seconds. The simulator runs at rate_factor times real time, as
 # formation_control's system rostests do (the controllers keep up with 10 on this 2-core machine).
 rate_factor="${MAIN_JOB_RATE_FACTOR:-10}"
-# The simulator's clock runs while the nodes load (the controllers start 4-11 s of sim time in at 10x): each run
-# records this much longer, and the figures judge `duration` seconds from the first controller command.
-start_margin=20
 if $short; then
   runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70")
 else
@@ -77,26 +74,6 @@ done
 
 # Each run on a private master (a free port), so that it never meets another run or a test.
 free_port() { /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])'; }
-# Waits until the recorder subscribes to its topics on the master (60 s at most).
-wait_for_recorder()
-{
-  /usr/bin/python3 - "$1" << 'EOF'
-import os, sys, time
-import rosgraph
-deadline = time.time() + 60.0
-while time.time() < deadline:
-    if not os.path.exists("/proc/" + sys.argv[1]):
-        sys.exit("main_job: the recorder's launch exited")
-    try:
-        _, subscriptions, _ = rosgraph.Master("/main_job").getSystemState()
-        if any(topic == "/platoon/state" and "/main_job_record" in nodes for topic, nodes in subscriptions):
-            sys.exit(0)
-    except Exception:
-        pass
-    time.sleep(0.2)
-sys.exit("main_job: the recorder did not subscribe within 60 s")
-EOF
-}
 launch_pids=()
 stop_launches()
 {
@@ -107,8 +84,8 @@ stop_launches()
 trap stop_launches EXIT
 run_failed()
 {
-  echo "main_job: run $1 failed: $2 (logs $results/logs/$1.*.log):" >&2
-  tail -n 30 "$results/logs/$1.record.log" "$results/logs/$1.sim.log" >&2 2> /dev/null
+  echo "main_job: run $1 failed: $2 (log $results/logs/$1.log):" >&2
+  tail -n 30 "$results/logs/$1.log" >&2 2> /dev/null
   exit 1
 }
 for r in "${runs[@]}"; do
@@ -124,22 +101,16 @@ print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["rob
   [ "$s" = paper_section4 ] && marker_radius=0.8
   port="$(free_port)"
   export ROS_MASTER_URI="http://localhost:$port"
-  # The recorder first (it starts the master), then the formation, whose clock starts with it.
-  roslaunch -p "$port" launch/main_job.launch part:=record bag:="$bag" duration:="$((duration + start_margin))" \
-    robot_topics:="$robot_topics" > "$results/logs/$name.record.log" 2>&1 &
-  record_pid=$!
-  launch_pids=("$record_pid")
-  wait_for_recorder "$record_pid" || run_failed "$name" "no recorder"
-  roslaunch launch/main_job.launch part:=sim spec:="$REPO_ROOT/scenarios/$s.yaml" \
+  # One launch: the simulator holds the clock at 0 until the recorder and every controller listen, and the
+  # recorder (required) ends the launch after `duration` s of sim time.
+  roslaunch -p "$port" launch/main_job.launch spec:="$REPO_ROOT/scenarios/$s.yaml" \
     design:="$results/designs/$s.design.yaml" mode:="$mode" rate_factor:="$rate_factor" marker_radius:="$marker_radius" \
-    > "$results/logs/$name.sim.log" 2>&1 &
-  sim_pid=$!
-  launch_pids+=("$sim_pid")
-  record_rc=0
-  wait "$record_pid" || record_rc=$?
-  kill -0 "$sim_pid" 2> /dev/null || run_failed "$name" "the formation stopped before the recording ended"
-  stop_launches
-  [ "$record_rc" -eq 0 ] && [ -f "$bag" ] || run_failed "$name" "no bag (recorder exit $record_rc)"
+    bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" > "$results/logs/$name.log" 2>&1 &
+  launch_pids=($!)
+  wait "${launch_pids[0]}" || true   # roslaunch ends when the required recorder does, or when a node fails
+  launch_pids=()
+  grep -q "gave up after" "$results/logs/$name.log" && run_failed "$name" "the nodes did not all come up"
+  [ -f "$bag" ] || run_failed "$name" "no bag (the recorder did not finish: see the log)"
   echo "      done in $(elapsed "$t_run") s wall"
 done
 

@@ -143,53 +143,20 @@ class Run:
         self.t_end = min([self.truth[robot][-1, 0] for robot in robots] + [t_cut])
         if self.t_end < t_cut - 0.5:
             print("make_figures: warning: %s ends at %.1f s, before the %.1f s asked for" % (bag_path, self.t_end, t_cut))
-        self.reconstructed = {}
-        self._fill_late_ground_truth(states)
+        self._require_ground_truth_from_start()
         for robot in robots:
             self.commands[robot] = self.commands[robot][self.commands[robot][:, 0] <= self.t_end]
             states[robot] = [m for m in states[robot] if m.header.stamp.to_sec() <= self.t_end]
         self._evaluate_broadcast_times()
 
-    def _fill_late_ground_truth(self, states):
-        """The simulator's clock runs from its start and the recorder's connection to each ground-truth topic can
-        come a few tenths of a wall second (seconds of sim time at rate_factor 10) after it: when a robot's
-        recorded ground truth starts after the controllers did, its path from the spec's initial pose (where it
-        stood until then) is integrated from the inputs its controller applied (exact unicycle, each input held
-        to the next), and the mismatch at the first recorded pose is kept for the summary and spread over the gap."""
-        initial = self.design.scenario.get("initial_poses") or []
-        for i, robot in enumerate(self.design.robots):
-            track = self.truth[robot]
-            if track[0, 0] <= self.t0 + 1e-6 or i >= len(initial):
-                continue
-            inputs = sorted((m.header.stamp.to_sec(), m.applied.linear.x, m.applied.angular.z)
-                            for m in states[robot] if m.running)
-            x, y, theta = (float(v) for v in initial[i])
-            samples = [(self.t0, x, y, theta)]
-            t, k, step = self.t0, 0, 0.002
-            v = w = 0.0
-            while t < track[0, 0] - 1e-9:
-                while k < len(inputs) and inputs[k][0] <= t + 1e-9:
-                    _, v, w = inputs[k]
-                    k += 1
-                dt = min(step, track[0, 0] - t)
-                if abs(w) > 1e-9:
-                    x += v / w * (math.sin(theta + w * dt) - math.sin(theta))
-                    y -= v / w * (math.cos(theta + w * dt) - math.cos(theta))
-                else:
-                    x += v * dt * math.cos(theta)
-                    y += v * dt * math.sin(theta)
-                theta += w * dt
-                t += dt
-                samples.append((t, x, y, theta))
-            samples = np.array(samples)
-            mismatch = math.hypot(samples[-1, 1] - track[0, 1], samples[-1, 2] - track[0, 2])
-            # Spread the mismatch (input timing, the simulator's acceleration limits) linearly over the gap, so
-            # that the path joins the first recorded pose.
-            share = (samples[:, 0] - samples[0, 0]) / max(samples[-1, 0] - samples[0, 0], 1e-9)
-            samples[:, 1:3] += np.outer(share, track[0, 1:3] - samples[-1, 1:3])
-            samples[:, 3] += share * math.remainder(track[0, 3] - samples[-1, 3], 2.0 * math.pi)
-            self.truth[robot] = np.vstack([samples[:-1:10], track])
-            self.reconstructed[robot] = (track[0, 0] - self.t0, mismatch)
+    def _require_ground_truth_from_start(self):
+        """The simulator starts paused until the recorder listens (launch/main_job.launch), so every robot's ground
+        truth is recorded from before the controllers' first step; a later start is a broken run, not a gap."""
+        for robot in self.design.robots:
+            first = self.truth[robot][0, 0]
+            if first > self.t0 + 1e-6:
+                raise RuntimeError("%s: ground truth of %s starts at %.3f s, after the controllers (%.3f s): the "
+                                   "recorder did not listen from t = 0" % (self.bag_path, robot, first, self.t0))
 
     def poses_at(self, times):
         """Ground-truth poses interpolated at `times`: arrays (samples x robots) x, y, theta."""
@@ -296,7 +263,6 @@ class Run:
         result["min_distance"] = min_distance if n > 1 else float("nan")
         result["collisions"] = self.collisions
         result["observer_error"] = self.observer_error()
-        result["reconstructed"] = self.reconstructed
         return result
 
     def observer_error(self):
@@ -613,8 +579,6 @@ def summary_rows(m):
          ", ".join("%s %s" % (shape, fmt(v, 2)) for shape, v in obs["settle_0p01"]) if obs else "n/a"),
         ("min distance between robots [m]", fmt(m["min_distance"], 3)),
         ("collisions", fmt(m["collisions"])),
-        ("start of ground truth integrated from the inputs [s] (mismatch [m])",
-         ", ".join("%s %.2f (%.3f)" % (r, gap, miss) for r, (gap, miss) in m["reconstructed"].items()) or "none"),
     ]
     return rows
 

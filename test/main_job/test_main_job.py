@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """End-to-end test of the main job, shortened: runs `scripts/main_job.sh --short --no-build` into a temporary
 results directory, then checks that every figure and rviz capture exists and is a real picture, and that the
-numbers in summary.md are within the bounds of the system rostests (test/formation.test with
+numbers in summary.json are within the bounds of the system rostests (test/formation.test with
 formation_control's formation_checker): final formation error below the 0.05 m/rad tolerance, no collision,
-every command within the spec's limits, robots never on top of each other.
+every command within the spec's limits, robots never overlapping (centres farther apart than their diameter).
 
   /usr/bin/python3 test/main_job/test_main_job.py --junit build/test_results/main_job/main_job.xml [--keep DIR]
 
@@ -12,6 +12,7 @@ $MAIN_JOB_SETUP (default: devel/setup.bash of the repository, built by scripts/r
 """
 
 import argparse
+import json
 import math
 import os
 import re
@@ -24,6 +25,7 @@ import xml.etree.ElementTree as ET
 
 REPO_ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 TOLERANCE = 0.05  # [m, rad] test/formation.test's default
+ROBOT_DIAMETER = 2 * 0.18  # [m] AMIGOBOT_RADIUS in amigobot_sim/amigobot_model.h: closer centres overlap
 TIME_LIMIT = 240.0  # [s] wall for the shortened job
 
 # What --short runs (scripts/main_job.sh) and must therefore produce.
@@ -88,29 +90,9 @@ def png_problem(path, min_width=400, min_height=300):
     return None
 
 
-def parse_summary(path):
-    """summary.md -> {scenario: {mode: {metric: text}}} from its per-scenario tables."""
-    tables, scenario, modes = {}, None, None
-    for line in open(path):
-        line = line.rstrip("\n")
-        heading = re.match(r"^## (\S+)\s*$", line)
-        if heading:
-            scenario, modes = heading.group(1), None
-            continue
-        if scenario and line.startswith("| metric |"):
-            modes = [c.strip() for c in line.strip("|").split("|")[1:]]
-            tables[scenario] = {mode: {} for mode in modes}
-            continue
-        if scenario and modes and line.startswith("|") and not line.startswith("|---"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            for mode, value in zip(modes, cells[1:]):
-                tables[scenario][mode][cells[0]] = value
-    return tables
-
-
-def number(text):
+def number(value):
     try:
-        return float(text)
+        return float(value)
     except (TypeError, ValueError):
         return float("nan")
 
@@ -145,44 +127,50 @@ def main():
         problem = png_problem(os.path.join(results, name))
         checks.check("png_" + os.path.splitext(name)[0], problem is None, problem or "ok")
 
-    summary = os.path.join(results, "summary.md")
-    tables = parse_summary(summary) if os.path.isfile(summary) else {}
-    checks.check("summary_exists", bool(tables), summary)
-    text = open(summary).read() if os.path.isfile(summary) else ""
+    summary = os.path.join(results, "summary.json")
+    try:
+        with open(summary) as stream:
+            metrics = json.load(stream)
+    except (OSError, ValueError) as error:
+        metrics = {}
+        checks.check("summary_json_readable", False, "%s: %s" % (summary, error))
+    checks.check("summary_exists", bool(metrics), summary)
+    report = os.path.join(results, "summary.md")
+    text = open(report).read() if os.path.isfile(report) else ""
     checks.check("summary_has_design_reports", "## Design reports" in text and "### paper_section4" in text and
                  "### switch3" in text)
     for scenario, mode in SHORT_RUNS:
-        row = tables.get(scenario, {}).get(mode)
+        m = metrics.get("%s/%s" % (scenario, mode))
         prefix = "%s_%s_" % (scenario, mode)
-        if not checks.check(prefix + "in_summary", row is not None, "column %s of table %s" % (mode, scenario)):
+        if not checks.check(prefix + "in_summary", m is not None, "%s/%s in summary.json" % (scenario, mode)):
             continue
-        final = number(row.get("final formation error [m, rad]"))
+        final = number(m.get("final_error"))
         checks.check(prefix + "final_formation_error", final < TOLERANCE, "%.4f < %.2f" % (final, TOLERANCE))
-        last = number(row.get("formation error over the last 1 s [m, rad]"))
+        last = number(m.get("final_error_last_second"))
         checks.check(prefix + "formation_error_last_second", last < TOLERANCE, "%.4f < %.2f" % (last, TOLERANCE))
-        conv = number(row.get("max convergence time [s]"))
+        conv = max((number(w.get("convergence_time")) for w in m.get("windows", [])), default=float("nan"))
         checks.check(prefix + "converged", math.isfinite(conv) and conv > 0.0, "%.2f s" % conv)
-        collisions = number(row.get("collisions"))
-        checks.check(prefix + "no_collision", collisions == 0, "%s collisions" % row.get("collisions"))
-        distance = number(row.get("min distance between robots [m]"))
-        checks.check(prefix + "min_distance", distance > 0.0, "%.3f m" % distance)
-        violations = number(row.get("commands above the limits"))
-        v, v_max = number(row.get("peak linear speed sent [m/s]")), number(row.get("linear speed limit [m/s]"))
-        w, w_max = number(row.get("peak angular speed sent [rad/s]")), number(row.get("angular speed limit [rad/s]"))
+        checks.check(prefix + "no_collision", m.get("collisions") == 0, "%s collisions" % m.get("collisions"))
+        distance = number(m.get("min_distance"))
+        checks.check(prefix + "min_distance", distance > ROBOT_DIAMETER,
+                     "%.3f m > %.2f m (no overlap)" % (distance, ROBOT_DIAMETER))
+        violations = m.get("limit_violations")
+        v, v_max = number(m.get("peak_v")), number(m.get("v_limit"))
+        w, w_max = number(m.get("peak_omega")), number(m.get("omega_limit"))
         checks.check(prefix + "inputs_within_limits", violations == 0 and 0.0 < v <= v_max * (1 + 1e-6) and
                      w <= w_max * (1 + 1e-6), "%s above; |v| %.3f <= %.3f m/s, |omega| %.3f <= %.3f rad/s" %
-                     (row.get("commands above the limits"), v, v_max, w, w_max))
+                     (violations, v, v_max, w, w_max))
         if mode == "decentralized":
-            observer = number(row.get("observer error final [m, rad]"))
+            observer = number(m.get("observer_error", {}).get("final"))
             checks.check(prefix + "observer_error_final", observer < TOLERANCE, "%.6f < %.2f" % (observer, TOLERANCE))
-    paper = tables.get("paper_section4", {})
-    if "centralized" in paper and "decentralized" in paper:
+    c, d = metrics.get("paper_section4/centralized"), metrics.get("paper_section4/decentralized")
+    if c and d:
         # The paper's claim: the observers reproduce the centralized law once they have converged, so both reach
         # the formation; with an exact design the decentralized run is the slower one only by the observers.
-        c = number(paper["centralized"].get("max convergence time [s]"))
-        d = number(paper["decentralized"].get("max convergence time [s]"))
-        checks.check("paper_section4_both_converge_within_the_run", c < 20.0 and d < 20.0,
-                     "centralized %.2f s, decentralized %.2f s" % (c, d))
+        conv_c = max(number(w.get("convergence_time")) for w in c["windows"])
+        conv_d = max(number(w.get("convergence_time")) for w in d["windows"])
+        checks.check("paper_section4_both_converge_within_the_run", conv_c < 20.0 and conv_d < 20.0,
+                     "centralized %.2f s, decentralized %.2f s" % (conv_c, conv_d))
     checks.write_junit(args.junit)
     failed = sum(1 for c in checks.cases if not c[1])
     print("main_job test: %d checks, %d failed, %.1f s wall (results in %s)" % (len(checks.cases), failed, wall, results))

@@ -2,12 +2,16 @@
 // Everything is judged from the simulator's ground truth, not from the broadcast: after each schedule event the
 // platoon functions h and the heading errors theta_bar, evaluated on ground-truth poses with the active shape and
 // path segment, must fall below `tolerance` within `settle_time` and stay there; no collision; every command
-// within the limits. Modes (~check): formation | stale (cuts the broadcast for a while) | kill (kills one
+// within the limits, robots never overlapping. The simulator starts paused (launch/sim_formation.launch): the run
+// starts at t = 0 with every node listening, so the first broadcast and every controller's first command must come
+// right after t = 0. Modes (~check): formation | stale (cuts the broadcast for a while) | kill (kills one
 // controller node).
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
 #include "formation_control/platoon_functions.h"
 #include "formation_control/ros/common.h"
+
+#include <amigobot_sim/amigobot_model.h>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/Twist.h>
@@ -55,6 +59,8 @@ protected:
     settle_time_ = settle_time_ > 0.0 ? settle_time_ : design_.scenario.settle_time;
     pnh.param("tolerance", tolerance_, 0.05);
     pnh.param("min_distance", min_distance_, 0.0);
+    // Centres closer than one diameter means the simulated AmigoBots overlap.
+    min_distance_ = std::max(min_distance_, 2.0 * amigobot_sim::AMIGOBOT_RADIUS);
     pnh.param("stale_at", stale_at_, 20.0);
     pnh.param("stale_for", stale_for_, 2.0);
     pnh.param("kill_at", kill_at_, 20.0);
@@ -65,6 +71,7 @@ protected:
     have_pose_.assign(n, false);
     last_cmd_.resize(n);
     last_cmd_time_.assign(n, -1.0);
+    first_cmd_time_.assign(n, -1.0);
     first_zero_after_cut_.assign(n, -1.0);
     was_running_.assign(n, false);
     first_running_.assign(n, -1.0);
@@ -133,6 +140,10 @@ protected:
     }
     last_cmd_[i] = *m;
     last_cmd_time_[i] = now;
+    if (first_cmd_time_[i] < 0.0)
+    {
+      first_cmd_time_[i] = now;
+    }
     if (cut_start_ >= 0.0 && first_zero_after_cut_[i] < 0.0 && now >= cut_start_ && m->linear.x == 0.0 &&
         m->angular.z == 0.0)
     {
@@ -193,6 +204,13 @@ protected:
   void onPlatoon(const PlatoonState::ConstPtr& m)
   {
     const double t = m->header.stamp.toSec();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (first_broadcast_ < 0.0)
+      {
+        first_broadcast_ = t;
+      }
+    }
     if (relay_pub_)
     {
       const bool cut = t >= stale_at_ && t < stale_at_ + stale_for_;
@@ -255,16 +273,6 @@ protected:
     const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(m->shape), segment, poses_);
     const double error = std::max(eval.h.cwiseAbs().maxCoeff(), eval.theta_bar.cwiseAbs().maxCoeff());
     Window& w = windows_.back();
-    if (windows_.size() == 1)
-    {
-      // The first task starts when every controller runs (they start one by one after the broadcaster).
-      double all_running = w.start;
-      for (double t_run : first_running_)
-      {
-        all_running = std::max(all_running, t_run < 0.0 ? t : t_run);
-      }
-      w.start = all_running;
-    }
     if (error >= tolerance_)
     {
       w.last_violation = t;
@@ -374,11 +382,29 @@ protected:
     std::cout << std::endl;
     std::cout << "  controller stops without a disturbance (loop did not keep up): " << spurious_stops_
               << (spurious_stops_ ? " (last: " + last_spurious_reason_ + ")" : std::string()) << std::endl;
+    std::cout << "  first broadcast at t = " << first_broadcast_ << " s, first commands at";
+    for (std::size_t i = 0; i < first_cmd_time_.size(); ++i)
+    {
+      std::cout << " " << design_.robots[i] << " " << first_cmd_time_[i] << " s";
+    }
+    std::cout << std::endl;
+    // Everything listened from t = 0 (the broadcast runs at 20 Hz, each controller answers it).
+    EXPECT_GE(first_broadcast_, 0.0) << "no broadcast";
+    EXPECT_LT(first_broadcast_, START_LATENCY) << "the first broadcast came late: not every node listened at t = 0";
+    for (std::size_t i = 0; i < first_cmd_time_.size(); ++i)
+    {
+      EXPECT_GE(first_cmd_time_[i], 0.0) << design_.robots[i] << " never commanded";
+      EXPECT_LT(first_cmd_time_[i], START_LATENCY) << design_.robots[i] << "'s first command came late";
+    }
     EXPECT_EQ(collisions_, 0u);
-    EXPECT_GT(min_distance_seen_, min_distance_);
+    EXPECT_GT(min_distance_seen_, min_distance_)
+        << "centre distance at or below " << min_distance_ << " m (the robots' diameter, or ~min_distance)";
     EXPECT_EQ(limit_violations_, 0);
     EXPECT_GT(commands_, 0);
   }
+
+  /// [s] of sim time after 0 by which the first broadcast and each robot's first command must have come.
+  static constexpr double START_LATENCY = 0.5;
 
   ros::NodeHandle nh_;
   Design design_;
@@ -397,7 +423,8 @@ protected:
   std::vector<double> first_running_;  ///< [s] when each robot's controller first ran
   std::string last_spurious_reason_;
   std::vector<geometry_msgs::Twist> last_cmd_;
-  std::vector<double> last_cmd_time_, first_zero_after_cut_;
+  std::vector<double> last_cmd_time_, first_cmd_time_, first_zero_after_cut_;
+  double first_broadcast_ = -1.0;
   std::vector<Window> windows_;
   uint32_t last_event_id_ = 0, collisions_ = 0;
   double min_distance_seen_ = std::numeric_limits<double>::infinity();
@@ -409,23 +436,8 @@ protected:
 
 TEST_F(FormationChecker, Run)
 {
-  // The simulated clock runs while the nodes load (several seconds of sim time at 10x on a busy machine), so
-  // the scenario's duration counts from when every controller runs, as the first window's start does.
-  double all_running = -1.0;
-  while (ros::ok() && all_running < 0.0 && runUntil(ros::Time::now().toSec() + 0.1))
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    all_running = *std::max_element(first_running_.begin(), first_running_.end());
-    if (*std::min_element(first_running_.begin(), first_running_.end()) < 0.0)
-    {
-      all_running = -1.0;
-    }
-    if (ros::Time::now().toSec() > 60.0)
-    {
-      break;  // judged below: a controller that never ran leaves no settled samples
-    }
-  }
-  double until = std::max(all_running, 0.0) + duration_;
+  // The simulator holds the clock at 0 until this checker and every node listen: the scenario runs from t = 0.
+  double until = duration_;
   if (check_ == "kill")
   {
     ASSERT_TRUE(runUntil(kill_at_)) << "the simulated clock stopped";
