@@ -1,4 +1,4 @@
-// Golden bytes: every worked example of docs/amigobot_protocol.md section 1.6.
+// Golden bytes: the framing and command examples of docs/amigobot_protocol.md ("Packet framing", "Commands used").
 #include <gtest/gtest.h>
 
 #include "amigobot_driver/protocol.h"

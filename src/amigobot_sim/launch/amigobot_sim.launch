@@ -1,5 +1,5 @@
 <!-- N simulated AmigoBots from a formation spec. Owns /clock, so it sets /use_sim_time for everyone.
-     Example: roslaunch amigobot_sim amigobot_sim.launch scenario:=/work/shared/scenarios/wedge3.yaml rate_factor:=10 -->
+     Example: roslaunch amigobot_sim amigobot_sim.launch scenario:=$(find amigobot_sim)/../../scenarios/wedge3.yaml rate_factor:=10 -->
 <launch>
   <arg name="scenario" doc="path of a formation spec (robots, limits, scenario.initial_poses)"/>
   <arg name="rate_factor" default="1.0" doc="1 = real time, 10 = ten times faster, 0 = as fast as possible"/>

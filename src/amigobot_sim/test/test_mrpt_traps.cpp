@@ -1,5 +1,5 @@
-// The four MRPT 2.5.8 traps of docs/simulator_notes.md: each test first shows the trap on MRPT itself (so the test
-// notices if a future MRPT fixes it), then checks that our component does not fall into it.
+// The four MRPT 2.5.8 traps of docs/simulator.md ("MRPT traps avoided"): each test first shows the trap on MRPT itself
+// (so the test notices if a future MRPT fixes it), then checks that our component does not fall into it.
 #include <gtest/gtest.h>
 
 #include <cmath>

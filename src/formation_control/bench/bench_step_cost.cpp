@@ -1,5 +1,5 @@
 // Benchmark (prints, never fails): controller step cost per robot for N = 2, 5, 10, 20, 50 robots, with a
-// generated chain design of the construction in docs/observer_math.md section 3.1 (n = 3N - 1, r = 2N, observers
+// generated chain design of the construction in docs/observer_design.md (n = 3N - 1, r = 2N, observers
 // of order 2, the most the construction needs), plus the broadcaster's evaluation and the centralised law.
 #include "formation_control/design.h"
 #include "formation_control/observer_controller.h"

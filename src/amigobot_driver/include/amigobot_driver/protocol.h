@@ -1,5 +1,5 @@
 // AmigoBot / ARIA (P2OS, AmigOS, AmigoSH) packet codec: framing, checksum, argument types, command numbers.
-// Reference: docs/amigobot_protocol.md sections 1 and 3. No ROS, no I/O.
+// Reference: docs/amigobot_protocol.md ("Packet framing", "Commands used"). No ROS, no I/O.
 #pragma once
 
 #include <cstddef>

@@ -1,4 +1,5 @@
-// AmigoBot parameters per SYNC2 subtype (ARIA params/amigo.p, amigo-sh.p; docs/amigobot_protocol.md section 5).
+// AmigoBot parameters per SYNC2 subtype (ARIA params/amigo.p, amigo-sh.p; docs/amigobot_protocol.md, "Robot parameters
+// per subtype").
 #pragma once
 
 #include <array>

@@ -19,7 +19,7 @@ struct SonarReading
 
 constexpr size_t MAX_SONAR_READINGS_PER_SIP = 32;
 
-// Standard SIP, in raw firmware units (docs/amigobot_protocol.md 4.1).
+// Standard SIP, in raw firmware units (docs/amigobot_protocol.md, "SIP").
 struct SipData
 {
   uint8_t type = protocol::PACKET_SIP_STOPPED;

@@ -1,4 +1,4 @@
-// AmigoBot figures (docs/simulator_notes.md section 4: AriaCoda params/amigo.p, Stage pioneer.inc).
+// AmigoBot figures (docs/simulator.md: the AmigoBot's published geometry and limits).
 #ifndef AMIGOBOT_SIM_AMIGOBOT_MODEL_H
 #define AMIGOBOT_SIM_AMIGOBOT_MODEL_H
 

@@ -1,4 +1,4 @@
-// Robot i's decentralised controller (DESIGN.md section 6): y_i = [theta_bar_i; h], u_i = K z + W y,
+// Robot i's decentralised controller (docs/design_file.md, runtime law): y_i = [theta_bar_i; h], u_i = K z + W y,
 // v = a + u(0), omega = u(1), clamped to the velocity and acceleration limits; the observer
 // z' = E z + L B_i u_applied + G y is discretised exactly (zero-order hold) at the step's dt and is
 // driven by the input actually applied. Also the centralised baseline u = F S with the same clamps.

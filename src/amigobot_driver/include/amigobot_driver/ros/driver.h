@@ -1,4 +1,4 @@
-// ROS shell of the AmigoBot driver (DESIGN.md section 3): cmd_vel in; odom, tf, sonar/<k>, battery,
+// ROS shell of the AmigoBot driver (docs/architecture.md, topics and parameters): cmd_vel in; odom, tf, sonar/<k>, battery,
 // motor_state, enable_motors and /diagnostics out. All protocol work is in RobotClient (ROS-free).
 #pragma once
 
