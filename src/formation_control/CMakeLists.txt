@@ -28,10 +28,14 @@ include_directories(include ${catkin_INCLUDE_DIRS})
 # SYSTEM: GCC 12 also reports false maybe-uninitialized warnings inside Eigen templates.
 include_directories(SYSTEM ${EIGEN3_INCLUDE_DIR})
 
-# ROS-free core: design file, platoon functions, schedule geometry, observer controller, centralised law.
+# ROS-free core: design file, platoon functions, schedule geometry, observer controller, centralised law, the
+# broadcast protocol (encoder and tracker), parameter rules.
 add_library(${PROJECT_NAME}_core
+  src/core/broadcast_tracker.cpp
   src/core/design.cpp
   src/core/observer_controller.cpp
+  src/core/parameter_rules.cpp
+  src/core/platoon_broadcast.cpp
   src/core/platoon_functions.cpp
 )
 target_link_libraries(${PROJECT_NAME}_core yaml-cpp)
@@ -84,7 +88,8 @@ install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINAT
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  catkin_add_gtest(test_${PROJECT_NAME}_core test/unit/test_controller.cpp test/unit/test_design.cpp)
+  catkin_add_gtest(test_${PROJECT_NAME}_core test/unit/test_broadcast.cpp test/unit/test_controller.cpp
+                   test/unit/test_design.cpp)
   target_link_libraries(test_${PROJECT_NAME}_core ${PROJECT_NAME}_core)
   target_compile_definitions(test_${PROJECT_NAME}_core PRIVATE FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures")
   target_compile_options(test_${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
@@ -94,6 +99,20 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_controller_io ${PROJECT_NAME}_core ${catkin_LIBRARIES})
   add_dependencies(test_controller_io ${${PROJECT_NAME}_EXPORTED_TARGETS} observer_controller)
   target_compile_options(test_controller_io PRIVATE ${FC_WARNINGS})
+
+  # Broadcasts that do not fit the design, to one observer controller and the centralised controller (no simulator).
+  add_rostest_gtest(test_broadcast_mismatch test/rostest/broadcast_mismatch.test
+                    test/rostest/test_broadcast_mismatch.cpp)
+  target_link_libraries(test_broadcast_mismatch ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+  add_dependencies(test_broadcast_mismatch ${${PROJECT_NAME}_EXPORTED_TARGETS} observer_controller
+                   centralized_controller)
+  target_compile_options(test_broadcast_mismatch PRIVATE ${FC_WARNINGS})
+
+  # Parameters of a wrong type: every component refuses to start, naming the parameter.
+  add_rostest_gtest(test_parameter_types test/rostest/parameter_types.test test/rostest/test_parameter_types.cpp)
+  target_link_libraries(test_parameter_types ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+  add_dependencies(test_parameter_types ${${PROJECT_NAME}_EXPORTED_TARGETS} observer_controller)
+  target_compile_options(test_parameter_types PRIVATE ${FC_WARNINGS})
 
   # System rostests of the workspace (test/ at the repository root, not a package): the formations in
   # amigobot_sim, designed at launch by observer_design's design_formation. Registered only when those

@@ -3,6 +3,7 @@
 // with the steady clock, and measures until each robot's cmd_vel arrives. Wall time (use_sim_time false).
 // Private parameters: broadcasts (400), rate [Hz] (20).
 #include "formation_control/PlatoonState.h"
+#include "formation_control/parameter_rules.h"
 #include "formation_control/ros/common.h"
 
 #include <geometry_msgs/Twist.h>
@@ -27,8 +28,11 @@ class LatencyProbeNodelet : public nodelet::Nodelet
   {
     ros::NodeHandle nh = getNodeHandle(), pnh = getPrivateNodeHandle();
     design_ = loadDesignParameter(pnh);
-    pnh.param("broadcasts", broadcasts_, 400);
-    rate_ = positiveParam(pnh, "rate", 20.0);
+    ParameterReader params(pnh);
+    broadcasts_ = params.integer("broadcasts", 400);
+    params.fail("broadcasts", nonNegativeIntegerRule(broadcasts_));
+    rate_ = params.positiveNumber("rate", 20.0);
+    params.throwIfAnyProblem();  // onInit's exception fails the load, naming the parameter
     platoon_pub_ = nh.advertise<PlatoonState>("/platoon/state", 5);
     tf_pub_ = nh.advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);
     tf2_msgs::TFMessage statics;
@@ -96,11 +100,17 @@ class LatencyProbeNodelet : public nodelet::Nodelet
     state->theta_bar.assign(design_.robotCount(), 0.0);
     state->h.assign(design_.functionCount(), 0.01);
     state->event_jump_h.assign(design_.functionCount(), 0.0);
+    // A complete broadcast (the controllers refuse one that does not fit the design), no wraps, no events.
+    state->wrap_theta_bar.assign(design_.robotCount(), 0.0);
+    state->wrap_turns.assign(design_.robotCount(), 0);
+    state->wrap_h.assign(design_.functionCount(), 0.0);
+    state->event_jump_h_total.assign(design_.functionCount(), 0.0);
     std::fill(arrived_.begin(), arrived_.end(), false);
     arrivals_ = 0;
     in_flight_ = true;
     sent_ = Clock::now();
     ++sent_count_;
+    state->sequence = static_cast<uint32_t>(sent_count_);  // a repeated sequence is a duplicate: not used
     platoon_pub_.publish(state);
   }
 

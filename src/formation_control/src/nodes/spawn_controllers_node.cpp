@@ -18,14 +18,17 @@ int main(int argc, char** argv)
   try
   {
     design = formation_control::loadDesignParameter(pnh);
-    rate = formation_control::positiveParam(pnh, "rate", 20.0);
-    timeout = formation_control::positiveParam(pnh, "timeout", 0.3);
-    wait = formation_control::positiveParam(pnh, "wait_for_manager", 30.0);
-    if (!pnh.getParam("manager", manager) || manager.empty())
+    formation_control::ParameterReader params(pnh);
+    rate = params.positiveNumber("rate", 20.0);
+    timeout = params.positiveNumber("timeout", 0.3);
+    wait = params.positiveNumber("wait_for_manager", 30.0);
+    manager = params.text("manager", "");
+    if (manager.empty())
     {
-      throw formation_control::ConfigurationError("parameter ~manager (the nodelet manager's name) is required");
+      params.fail("manager", "(the nodelet manager's name) is required");
     }
-    pnh.param<std::string>("type", type, "formation_control/ObserverController");
+    type = params.text("type", "formation_control/ObserverController");
+    params.throwIfAnyProblem();
   }
   catch (const formation_control::ConfigurationError& e)
   {

@@ -5,18 +5,18 @@
 
 #include <geometry_msgs/Twist.h>
 
-#include <cmath>
-
 namespace formation_control
 {
 CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   : design_(loadDesignParameter(pnh))
 {
-  period_ = 1.0 / positiveParam(pnh, "rate", 20.0);
-  timeout_ = positiveParam(pnh, "timeout", 0.3);
-  std::string platoon_topic;
-  pnh.param<std::string>("platoon_topic", platoon_topic, "/platoon/state");
+  ParameterReader params(pnh);
+  period_ = 1.0 / params.positiveNumber("rate", 20.0);
+  timeout_ = params.positiveNumber("timeout", 0.3);
+  const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
+  params.throwIfAnyProblem();
   controller_ = std::make_unique<CentralizedController>(design_);
+  tracker_ = std::make_unique<BroadcastTracker>(design_, period_, timeout_);
   for (const auto& robot : design_.robots)
   {
     cmd_pubs_.push_back(nh.advertise<geometry_msgs::Twist>(robot + "/cmd_vel", 1));
@@ -32,53 +32,29 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
 
 void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 {
-  const ros::Time now = ros::Time::now();
-  const int n = design_.stateCount(), robot_count = design_.robotCount();
-  if (msg->halt)
+  const PlatoonBroadcast broadcast = fromMessage(*msg);
+  const BroadcastDecision decision = tracker_->offer(broadcast, ros::Time::now().toSec());
+  if (decision.action == BroadcastDecision::Action::stop)
   {
-    stop("halted by the broadcaster: " + msg->halt_reason);
+    stop(decision.reason);
     return;
   }
-  Vector s(n);
-  bool ok = static_cast<int>(msg->theta_bar.size()) == robot_count &&
-            static_cast<int>(msg->h.size()) == design_.functionCount();
-  for (int j = 0; ok && j < n; ++j)
+  if (decision.action == BroadcastDecision::Action::ignore)
   {
-    s(j) = j < robot_count ? msg->theta_bar[j] : msg->h[j - robot_count];
-    ok = std::isfinite(s(j));
+    return;  // nothing new (u = F S needs no jumps: S arrives whole)
   }
-  if (!ok)
+  if (decision.initialise)
   {
-    stop("broadcast rejected: wrong sizes or a NaN/Inf value");
-    return;
-  }
-  if ((now - msg->header.stamp).toSec() > timeout_)
-  {
-    stop("broadcast stale: older than the timeout of " + std::to_string(timeout_) + " s");
-    return;
-  }
-  double dt = period_;
-  if (running_)
-  {
-    const double since = (msg->header.stamp - last_stamp_).toSec();
-    if (since <= 0.0)
-    {
-      return;
-    }
-    dt = std::min(since, 2.0 * period_);
-  }
-  else
-  {
-    for (int i = 0; i < robot_count; ++i)
+    for (int i = 0; i < design_.robotCount(); ++i)
     {
       controller_->resetApplied(i, VelocityCommand());  // the robots were told to stand still
     }
   }
   running_ = true;
   status_ = "running";
-  last_stamp_ = msg->header.stamp;
   event_id_ = msg->event_id;
-  publish(msg->header.stamp, controller_->step(s, dt), s);
+  const Vector s = platoonState(broadcast);
+  publish(msg->header.stamp, controller_->step(s, decision.dt), s);
 }
 
 void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector<ControllerStep>& steps,
@@ -108,11 +84,8 @@ void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector
     state->event_id = event_id_;
     state_pubs_[i].publish(state);
   }
-  const ros::Time now = ros::Time::now();
-  if (status_ != reported_ || (now - last_report_).toSec() >= 1.0)
+  if (announcer_.shouldAnnounce(running_, status_, ros::Time::now().toSec()))
   {
-    reported_ = status_;
-    last_report_ = now;
     publishDiagnostic(diagnostics_pub_, "formation_control: centralized controller", "platoon",
                       running_ ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR,
                       status_);
@@ -122,7 +95,7 @@ void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector
 void CentralizedControllerRos::onWatchdog(const ros::TimerEvent&)
 {
   const ros::Time now = ros::Time::now();
-  if (running_ && (now - last_stamp_).toSec() > timeout_)
+  if (running_ && now.toSec() - tracker_->lastUsedStamp() > timeout_)
   {
     stop("broadcast stale: none for more than the timeout of " + std::to_string(timeout_) + " s");
   }
@@ -140,6 +113,7 @@ void CentralizedControllerRos::stop(const std::string& why)
   }
   running_ = false;
   status_ = why;
+  tracker_->reset();  // the next valid broadcast starts a new run
   publish(ros::Time::now(), std::vector<ControllerStep>(design_.robotCount()), Vector());
 }
 

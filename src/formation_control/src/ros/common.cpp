@@ -1,5 +1,7 @@
 #include "formation_control/ros/common.h"
 
+#include "formation_control/parameter_rules.h"
+
 #include <cmath>
 
 namespace formation_control
@@ -47,15 +49,208 @@ Design loadDesignParameter(const ros::NodeHandle& pnh)
   return design;
 }
 
-double positiveParam(const ros::NodeHandle& pnh, const std::string& name, double default_value)
+bool ParameterReader::get(const std::string& name, XmlRpc::XmlRpcValue* raw) const
 {
-  double value = default_value;
-  pnh.param(name, value, default_value);
-  if (!std::isfinite(value) || value <= 0.0)
+  return pnh_.getParam(name, *raw);
+}
+
+void ParameterReader::fail(const std::string& name, const std::string& rule)
+{
+  if (!rule.empty())
   {
-    throw ConfigurationError("parameter ~" + name + " must be a positive number, got " + std::to_string(value));
+    problems_ << "parameter " << pnh_.resolveName(name) << " " << rule << "\n";
+  }
+}
+
+void ParameterReader::throwIfAnyProblem() const
+{
+  std::string problems = problems_.str();
+  if (!problems.empty())
+  {
+    problems.pop_back();  // the last newline
+    throw ConfigurationError(problems);
+  }
+}
+
+double ParameterReader::number(const std::string& name, double default_value)
+{
+  XmlRpc::XmlRpcValue raw;
+  if (!get(name, &raw))
+  {
+    return default_value;
+  }
+  double value = 0.0;
+  if (raw.getType() == XmlRpc::XmlRpcValue::TypeDouble)
+  {
+    value = static_cast<double>(raw);
+  }
+  else if (raw.getType() == XmlRpc::XmlRpcValue::TypeInt)
+  {
+    value = static_cast<int>(raw);
+  }
+  else
+  {
+    fail(name, "must be a number, got " + raw.toXml());
+    return default_value;
+  }
+  if (!std::isfinite(value))
+  {
+    fail(name, "must be finite");
+    return default_value;
   }
   return value;
+}
+
+double ParameterReader::positiveNumber(const std::string& name, double default_value)
+{
+  const double value = number(name, default_value);
+  const std::string rule = positiveNumberRule(value);
+  fail(name, rule);
+  return rule.empty() ? value : default_value;
+}
+
+int ParameterReader::integer(const std::string& name, int default_value)
+{
+  XmlRpc::XmlRpcValue raw;
+  if (!get(name, &raw))
+  {
+    return default_value;
+  }
+  if (raw.getType() != XmlRpc::XmlRpcValue::TypeInt)
+  {
+    fail(name, "must be an integer, got " + raw.toXml());
+    return default_value;
+  }
+  return static_cast<int>(raw);
+}
+
+bool ParameterReader::boolean(const std::string& name, bool default_value)
+{
+  XmlRpc::XmlRpcValue raw;
+  if (!get(name, &raw))
+  {
+    return default_value;
+  }
+  if (raw.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
+  {
+    fail(name, "must be true or false, got " + raw.toXml());
+    return default_value;
+  }
+  return static_cast<bool>(raw);
+}
+
+std::string ParameterReader::text(const std::string& name, const std::string& default_value)
+{
+  XmlRpc::XmlRpcValue raw;
+  if (!get(name, &raw))
+  {
+    return default_value;
+  }
+  if (raw.getType() != XmlRpc::XmlRpcValue::TypeString)
+  {
+    fail(name, "must be a string, got " + raw.toXml());
+    return default_value;
+  }
+  return static_cast<std::string>(raw);
+}
+
+std::string ParameterReader::choice(const std::string& name, const std::string& default_value,
+                                    const std::vector<std::string>& allowed)
+{
+  const std::string value = text(name, default_value);
+  const std::string rule = choiceRule(value, allowed);
+  fail(name, rule);
+  return rule.empty() ? value : default_value;
+}
+
+std::vector<double> ParameterReader::numbers(const std::string& name, const std::vector<double>& default_value,
+                                             std::size_t size, const std::string& meaning)
+{
+  XmlRpc::XmlRpcValue raw;
+  if (!get(name, &raw))
+  {
+    return default_value;
+  }
+  const std::string rule = "must be a list of " + std::to_string(size) + " finite numbers " + meaning;
+  if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray || static_cast<std::size_t>(raw.size()) != size)
+  {
+    fail(name, rule + ", got " + raw.toXml());
+    return default_value;
+  }
+  std::vector<double> values(size);
+  for (int j = 0; j < raw.size(); ++j)
+  {
+    const auto type = raw[j].getType();
+    if (type == XmlRpc::XmlRpcValue::TypeDouble)
+    {
+      values[j] = static_cast<double>(raw[j]);
+    }
+    else if (type == XmlRpc::XmlRpcValue::TypeInt)
+    {
+      values[j] = static_cast<int>(raw[j]);
+    }
+    if ((type != XmlRpc::XmlRpcValue::TypeDouble && type != XmlRpc::XmlRpcValue::TypeInt) || !std::isfinite(values[j]))
+    {
+      fail(name, rule + ", got " + raw.toXml());
+      return default_value;
+    }
+  }
+  return values;
+}
+
+PlatoonBroadcast fromMessage(const PlatoonState& msg)
+{
+  PlatoonBroadcast b;
+  b.stamp = msg.header.stamp.toSec();
+  b.shape = msg.shape;
+  b.path_heading = msg.path_heading;
+  b.path_point_x = msg.path_point.x;
+  b.path_point_y = msg.path_point.y;
+  b.robots = msg.robots;
+  b.theta_bar = msg.theta_bar;
+  b.sequence = msg.sequence;
+  b.wrap_theta_bar = msg.wrap_theta_bar;
+  b.wrap_h = msg.wrap_h;
+  b.wrap_turns = msg.wrap_turns;
+  b.h = msg.h;
+  b.event_id = msg.event_id;
+  b.event = msg.event;
+  b.event_stamp = msg.event_stamp.toSec();
+  b.event_jump_h = msg.event_jump_h;
+  b.event_heading_change = msg.event_heading_change;
+  b.event_jump_h_total = msg.event_jump_h_total;
+  b.event_heading_change_total = msg.event_heading_change_total;
+  b.halt = msg.halt;
+  b.halt_reason = msg.halt_reason;
+  return b;
+}
+
+PlatoonState::Ptr toMessage(const PlatoonBroadcast& b, const std::string& frame_id)
+{
+  PlatoonState::Ptr msg(new PlatoonState);
+  msg->header.stamp.fromSec(b.stamp);
+  msg->header.frame_id = frame_id;
+  msg->shape = b.shape;
+  msg->path_heading = b.path_heading;
+  msg->path_point.x = b.path_point_x;
+  msg->path_point.y = b.path_point_y;
+  msg->robots = b.robots;
+  msg->theta_bar = b.theta_bar;
+  msg->sequence = b.sequence;
+  msg->wrap_theta_bar = b.wrap_theta_bar;
+  msg->wrap_h = b.wrap_h;
+  msg->wrap_turns = b.wrap_turns;
+  msg->h = b.h;
+  msg->event_id = b.event_id;
+  msg->event = b.event;
+  msg->event_stamp.fromSec(b.event_stamp);
+  msg->event_jump_h = b.event_jump_h;
+  msg->event_heading_change = b.event_heading_change;
+  msg->event_jump_h_total = b.event_jump_h_total;
+  msg->event_heading_change_total = b.event_heading_change_total;
+  msg->halt = b.halt;
+  msg->halt_reason = b.halt_reason;
+  return msg;
 }
 
 void publishDiagnostic(ros::Publisher& publisher, const std::string& name, const std::string& hardware_id,

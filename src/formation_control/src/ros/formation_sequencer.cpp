@@ -9,14 +9,10 @@ namespace formation_control
 {
 FormationSequencer::FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh) : design_(loadDesignParameter(pnh))
 {
-  bool run_schedule = true;
-  pnh.param("run_schedule", run_schedule, true);
-  std::string origin;
-  pnh.param<std::string>("time_origin", origin, ros::Time::isSimTime() ? "zero" : "start");
-  if (origin != "zero" && origin != "start")
-  {
-    throw ConfigurationError("parameter ~time_origin must be 'zero' or 'start', got '" + origin + "'");
-  }
+  ParameterReader params(pnh);
+  const bool run_schedule = params.boolean("run_schedule", true);
+  const std::string origin = params.choice("time_origin", ros::Time::isSimTime() ? "zero" : "start", {"zero", "start"});
+  params.throwIfAnyProblem();
   origin_at_start_ = origin == "start";
   cursor_ = std::make_unique<ScheduleCursor>(run_schedule ? design_.scenario.schedule : std::vector<ScheduleEntry>());
   command_pub_ = nh.advertise<FormationCommand>("/platoon/command", 10, true);

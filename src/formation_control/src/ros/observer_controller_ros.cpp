@@ -12,18 +12,6 @@ namespace formation_control
 {
 namespace
 {
-bool allFinite(const std::vector<double>& values)
-{
-  for (double v : values)
-  {
-    if (!std::isfinite(v))
-    {
-      return false;
-    }
-  }
-  return true;
-}
-
 std::string lastName(const std::string& ns)
 {
   const auto slash = ns.find_last_of('/');
@@ -34,7 +22,14 @@ std::string lastName(const std::string& ns)
 ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh)
 {
   const Design design = loadDesignParameter(pnh);
-  pnh.param<std::string>("robot", robot_, lastName(nh.getNamespace()));
+  ParameterReader params(pnh);
+  robot_ = params.text("robot", lastName(nh.getNamespace()));
+  period_ = 1.0 / params.positiveNumber("rate", 20.0);
+  timeout_ = params.positiveNumber("timeout", 0.3);
+  map_frame_ = params.text("map_frame", "map");
+  odom_frame_ = params.text("odom_frame", robot_ + "/odom");
+  const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
+  params.throwIfAnyProblem();
   robot_index_ = design.robotIndex(robot_);
   if (robot_index_ < 0)
   {
@@ -47,14 +42,8 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
                              "' (parameter ~robot, default: the namespace) is not in the design '" + design.name +
                              "' (robots: " + names + ")");
   }
-  function_count_ = design.functionCount();
-  period_ = 1.0 / positiveParam(pnh, "rate", 20.0);
-  timeout_ = positiveParam(pnh, "timeout", 0.3);
-  pnh.param<std::string>("map_frame", map_frame_, "map");
-  pnh.param<std::string>("odom_frame", odom_frame_, robot_ + "/odom");
-  std::string platoon_topic;
-  pnh.param<std::string>("platoon_topic", platoon_topic, "/platoon/state");
   controller_ = std::make_unique<ObserverController>(design, robot_index_);
+  tracker_ = std::make_unique<BroadcastTracker>(design, period_, timeout_);
   ROS_INFO_STREAM("observer_controller " << robot_ << ": design '" << design.name << "', observer order "
                                          << controller_->order() << ", rate " << 1.0 / period_ << " Hz, timeout "
                                          << timeout_ << " s, heading from odom + " << map_frame_ << " -> "
@@ -105,21 +94,17 @@ bool ObserverControllerRos::mapHeading(double* theta)
 void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 {
   const ros::Time now = ros::Time::now();
-  if (msg->halt)
+  const PlatoonBroadcast broadcast = fromMessage(*msg);
+  const BroadcastDecision decision = tracker_->offer(broadcast, now.toSec());
+  if (decision.action == BroadcastDecision::Action::stop)
   {
-    stop("halted by the broadcaster: " + msg->halt_reason);
+    stop(decision.reason);
     return;
   }
-  if (static_cast<int>(msg->h.size()) != function_count_ || !allFinite(msg->h) || !std::isfinite(msg->path_heading) ||
-      !allFinite(msg->event_jump_h) || !std::isfinite(msg->event_heading_change))
+  if (decision.action == BroadcastDecision::Action::ignore)
   {
-    stop("broadcast rejected: " + std::to_string(msg->h.size()) + " functions (expected " +
-         std::to_string(function_count_) + ") or a NaN/Inf value");
-    return;
-  }
-  if ((now - msg->header.stamp).toSec() > timeout_)
-  {
-    stop("broadcast stale: older than the timeout of " + std::to_string(timeout_) + " s");
+    ROS_DEBUG_STREAM("observer_controller " << robot_ << ": broadcast " << msg->sequence
+                                            << " ignored: " << decision.reason);
     return;
   }
   if (!odom_ || (now - last_odom_receipt_).toSec() > timeout_)
@@ -133,82 +118,39 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     stop("no heading: waiting for odometry and the static transform " + map_frame_ + " -> " + odom_frame_);
     return;
   }
-  Vector y(1 + function_count_);
-  y(0) = wrapAngle(theta - msg->path_heading);
-  if (static_cast<int>(msg->theta_bar.size()) > robot_index_ && std::isfinite(msg->theta_bar[robot_index_]))
-  {
-    // Own heading, on the same 2 pi branch as the broadcast's theta_bar_i, so both wrap together.
-    y(0) = msg->theta_bar[robot_index_] + wrapAngle(y(0) - msg->theta_bar[robot_index_]);
-  }
-  for (int j = 0; j < function_count_; ++j)
-  {
-    y(1 + j) = msg->h[j];
-  }
-  double dt = period_;
-  if (running_)
-  {
-    const double since = (msg->header.stamp - last_broadcast_stamp_).toSec();
-    if (since <= 0.0)
-    {
-      return;  // a repeated or reordered broadcast: nothing new to integrate
-    }
-    dt = std::min(since, 2.0 * period_);
-    const int robot_count = static_cast<int>(msg->theta_bar.size());
-    if (msg->sequence != last_sequence_ + 1)
-    {
-      controller_->reset();  // missed broadcasts: wraps or events may be unknown, re-initialise from y
-    }
-    else if (static_cast<int>(msg->wrap_theta_bar.size()) == robot_count &&
-             static_cast<int>(msg->wrap_h.size()) == function_count_ && allFinite(msg->wrap_h) &&
-             allFinite(msg->wrap_theta_bar))
-    {
-      Vector jump(robot_count + function_count_);
-      for (int j = 0; j < robot_count; ++j)
-      {
-        jump(j) = msg->wrap_theta_bar[j];
-      }
-      for (int j = 0; j < function_count_; ++j)
-      {
-        jump(robot_count + j) = msg->wrap_h[j];
-      }
-      if (jump.cwiseAbs().maxCoeff() > 0.0)
-      {
-        controller_->applyStateJump(jump);
-      }
-    }
-    if (msg->event_id == last_event_id_ + 1 && static_cast<int>(msg->event_jump_h.size()) == function_count_)
-    {
-      controller_->applyEventJump(Vector::Map(msg->event_jump_h.data(), function_count_), msg->event_heading_change);
-    }
-    else if (msg->event_id != last_event_id_)
-    {
-      controller_->reset();  // missed an event: the jump is unknown, re-initialise from y
-    }
-  }
-  else
+  const Vector y = observerMeasurement(broadcast, robot_index_, wrapAngle(theta - broadcast.path_heading));
+  if (decision.initialise)
   {
     controller_->reset();
     controller_->resetApplied({odom_->twist.twist.linear.x, odom_->twist.twist.angular.z});
     ROS_INFO_STREAM("observer_controller " << robot_ << ": running (observer initialised from the broadcast)");
   }
+  else
+  {
+    // Wraps and events since the last used broadcast, the missed ones included: z keeps tracking L S.
+    controller_->applyStateJump(decision.state_jump);
+    if (decision.missed > 0 && decision.new_events > 0)
+    {
+      ROS_INFO_STREAM("observer_controller " << robot_ << ": " << decision.missed << " broadcasts missed, with "
+                                             << decision.new_events << " events: their jumps applied");
+    }
+  }
   last_event_id_ = msg->event_id;
-  last_sequence_ = msg->sequence;
-  last_broadcast_stamp_ = msg->header.stamp;
   running_ = true;
   status_ = "running";
-  const ControllerStep step = controller_->step(y, dt);
+  const ControllerStep step = controller_->step(y, decision.dt);
   geometry_msgs::Twist cmd;
   cmd.linear.x = step.applied.linear;
   cmd.angular.z = step.applied.angular;
   cmd_pub_.publish(cmd);
   publishState(msg->header.stamp, y, step);
-  reportStatus(false);
+  reportStatus();
 }
 
 void ObserverControllerRos::onWatchdog(const ros::TimerEvent&)
 {
   const ros::Time now = ros::Time::now();
-  if (running_ && (now - last_broadcast_stamp_).toSec() > timeout_)
+  if (running_ && now.toSec() - tracker_->lastUsedStamp() > timeout_)
   {
     stop("broadcast stale: none for more than the timeout of " + std::to_string(timeout_) + " s");
   }
@@ -221,7 +163,7 @@ void ObserverControllerRos::onWatchdog(const ros::TimerEvent&)
     // Keep telling a stopped robot to stand still (its own cmd_vel watchdog may be longer than ours).
     cmd_pub_.publish(geometry_msgs::Twist());
   }
-  reportStatus(false);
+  reportStatus();
 }
 
 void ObserverControllerRos::stop(const std::string& why)
@@ -232,11 +174,12 @@ void ObserverControllerRos::stop(const std::string& why)
   }
   running_ = false;
   status_ = why;
+  tracker_->reset();  // the next valid broadcast starts a new run
   controller_->reset();
   cmd_pub_.publish(geometry_msgs::Twist());
   ControllerStep zero;
   publishState(ros::Time::now(), Vector(), zero);
-  reportStatus(false);
+  reportStatus();
 }
 
 void ObserverControllerRos::publishState(const ros::Time& stamp, const Vector& y, const ControllerStep& step)
@@ -261,16 +204,12 @@ void ObserverControllerRos::publishState(const ros::Time& stamp, const Vector& y
   state_pub_.publish(state);
 }
 
-void ObserverControllerRos::reportStatus(bool force)
+void ObserverControllerRos::reportStatus()
 {
-  const ros::Time now = ros::Time::now();
-  const bool changed = status_ != reported_status_;
-  if (!force && !changed && (now - last_status_report_).toSec() < 1.0)
+  if (!announcer_.shouldAnnounce(running_, status_, ros::Time::now().toSec()))
   {
     return;
   }
-  last_status_report_ = now;
-  reported_status_ = status_;
   publishDiagnostic(diagnostics_pub_, "formation_control: " + robot_ + " observer controller", robot_,
                     running_ ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR,
                     status_, {{"event_id", std::to_string(last_event_id_)}});

@@ -1,5 +1,6 @@
 #include "formation_control/ros/platoon_broadcaster.h"
 
+#include "formation_control/parameter_rules.h"
 #include "formation_control/ros/common.h"
 
 #include <cmath>
@@ -9,35 +10,29 @@ namespace formation_control
 {
 PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) : design_(loadDesignParameter(pnh))
 {
-  const double rate = positiveParam(pnh, "rate", 20.0);
-  timeout_ = positiveParam(pnh, "timeout", 0.3);
-  controller_timeout_ = positiveParam(pnh, "controller_timeout", 1.0);
-  pnh.param("monitor_controllers", monitor_controllers_, true);
-  pnh.param<std::string>("pose_source", pose_source_, "ground_truth");
-  pnh.param<std::string>("map_frame", map_frame_, "map");
-  pnh.param<std::string>("base_frame_suffix", base_frame_suffix_, "/base_link");
-  if (pose_source_ != "ground_truth" && pose_source_ != "tf")
-  {
-    throw ConfigurationError("parameter ~pose_source must be 'ground_truth' or 'tf', got '" + pose_source_ + "'");
-  }
+  ParameterReader params(pnh);
+  const double rate = params.positiveNumber("rate", 20.0);
+  timeout_ = params.positiveNumber("timeout", 0.3);
+  controller_timeout_ = params.positiveNumber("controller_timeout", 1.0);
+  monitor_controllers_ = params.boolean("monitor_controllers", true);
+  pose_source_ = params.choice("pose_source", "ground_truth", {"ground_truth", "tf"});
+  map_frame_ = params.text("map_frame", "map");
+  params.fail("map_frame", nonEmptyRule(map_frame_));
+  base_frame_suffix_ = params.text("base_frame_suffix", "/base_link");
   std::string initial_shape = design_.shape_names.front();
   if (!design_.scenario.schedule.empty() && design_.scenario.schedule.front().shape)
   {
     initial_shape = *design_.scenario.schedule.front().shape;
   }
-  pnh.param<std::string>("initial_shape", initial_shape, initial_shape);
-  if (!design_.shapes.count(initial_shape))
-  {
-    throw ConfigurationError("parameter ~initial_shape: unknown shape '" + initial_shape + "'");
-  }
-  std::vector<double> point{0.0, 0.0};
-  pnh.param("path_point", point, point);
-  if (point.size() != 2 || !std::isfinite(point[0]) || !std::isfinite(point[1]))
-  {
-    throw ConfigurationError("parameter ~path_point must be [x, y] in metres");
-  }
-  state_.shape = initial_shape;
-  state_.segment = PathSegment{design_.path_heading, point[0], point[1]};
+  initial_shape = params.choice("initial_shape", initial_shape, design_.shape_names);
+  const std::vector<double> point = params.numbers("path_point", {0.0, 0.0}, 2, "[x, y] in metres");
+  const std::string state_topic = params.text("state_topic", "/platoon/state");
+  robot_radius_ = params.positiveNumber("robot_radius", 0.18);
+  params.throwIfAnyProblem();
+  FormationState initial;
+  initial.shape = initial_shape;
+  initial.segment = PathSegment{design_.path_heading, point[0], point[1]};
+  encoder_ = std::make_unique<PlatoonBroadcastEncoder>(design_, initial);
 
   const int robot_count = design_.robotCount();
   ground_truth_.resize(robot_count);
@@ -63,20 +58,15 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(10.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
   }
-  last_.reset(new PlatoonState);
-  last_->event_jump_h.assign(design_.functionCount(), 0.0);
   command_sub_ = nh.subscribe("/platoon/command", 10, &PlatoonBroadcaster::onCommand, this);
-  std::string state_topic;
-  pnh.param<std::string>("state_topic", state_topic, "/platoon/state");
   state_pub_ = nh.advertise<PlatoonState>(state_topic, 5);
   marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/platoon/markers", 2);
-  robot_radius_ = positiveParam(pnh, "robot_radius", 0.18);
   trails_.resize(robot_count);
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   timer_ = nh.createTimer(ros::Duration(1.0 / rate), &PlatoonBroadcaster::onTimer, this);
   ROS_INFO_STREAM("platoon_broadcaster: design '" << design_.name << "', " << robot_count << " robots, "
                                                   << design_.functionCount() << " functions, poses from "
-                                                  << pose_source_ << ", " << rate << " Hz, shape '" << state_.shape
+                                                  << pose_source_ << ", " << rate << " Hz, shape '" << initial_shape
                                                   << "'");
 }
 
@@ -93,13 +83,11 @@ void PlatoonBroadcaster::onControllerState(int robot, const ObserverState::Const
 
 void PlatoonBroadcaster::onCommand(const FormationCommand::ConstPtr& msg)
 {
-  if (any_command_ && msg->command_id <= last_command_id_)
-  {
-    return;  // already applied (latched re-delivery)
-  }
-  pending_.push_back(*msg);
-  last_command_id_ = msg->command_id;
-  any_command_ = true;
+  FormationEvent event;
+  event.shape = msg->shape;
+  event.has_heading = msg->set_heading;
+  event.heading = msg->heading;
+  encoder_->queueCommand(msg->command_id, event);  // false: already queued (a latched re-delivery)
 }
 
 bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why)
@@ -169,82 +157,22 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
     report(diagnostic_msgs::DiagnosticStatus::ERROR, "not broadcasting: " + why);
     return;
   }
-  PlatoonState::Ptr msg(new PlatoonState(*last_));
-  msg->event = false;
-  while (!pending_.empty())
+  std::vector<CommandOutcome> outcomes;
+  const PlatoonState::Ptr msg = toMessage(encoder_->encode(now.toSec(), poses, &outcomes), map_frame_);
+  msg->header.stamp = now;  // exact, not through seconds
+  for (const auto& outcome : outcomes)
   {
-    const FormationCommand command = pending_.front();
-    pending_.pop_front();
-    FormationEvent event;
-    event.shape = command.shape;
-    event.has_heading = command.set_heading;
-    event.heading = command.heading;
-    const bool same_shape = event.shape.empty() || event.shape == state_.shape;
-    const bool same_heading = !event.has_heading || event.heading == state_.segment.heading;
-    if (same_shape && same_heading)
+    if (outcome.kind == CommandOutcome::Kind::rejected)
     {
-      continue;  // nothing changes (e.g. the schedule's first entry names the initial shape): not an event
+      ROS_ERROR_STREAM("platoon_broadcaster: formation command " << outcome.command_id
+                                                                 << " rejected: " << outcome.message);
     }
-    EventJump jump;
-    std::string error;
-    const std::vector<double> previous_jump = msg->event ? msg->event_jump_h : std::vector<double>();
-    const double previous_heading_change = msg->event ? msg->event_heading_change : 0.0;
-    if (!applyFormationEvent(design_, event, poses, &state_, &jump, &error))
+    else if (outcome.kind == CommandOutcome::Kind::applied)
     {
-      ROS_ERROR_STREAM("platoon_broadcaster: formation command " << command.command_id << " rejected: " << error);
-      continue;
-    }
-    // Several commands in one period become one event whose jump is the sum.
-    msg->event_jump_h.assign(jump.h.data(), jump.h.data() + jump.h.size());
-    msg->event_heading_change = wrapAngle(jump.heading_change + previous_heading_change);
-    for (std::size_t j = 0; j < previous_jump.size(); ++j)
-    {
-      msg->event_jump_h[j] += previous_jump[j];
-    }
-    if (msg->event)
-    {
-      state_.event_id -= 1;  // merged into the event already counted in this broadcast
-    }
-    msg->event = true;
-    ROS_INFO_STREAM("platoon_broadcaster: event " << state_.event_id << " at t = " << now.toSec() << " s: shape '"
-                                                  << state_.shape << "', heading " << state_.segment.heading
-                                                  << " rad through (" << state_.segment.point_x << ", "
-                                                  << state_.segment.point_y << ")");
-  }
-  const PlatoonEvaluation eval = evaluatePlatoon(design_.H, design_.shapes.at(state_.shape), state_.segment, poses);
-  // Wraps of theta_bar to (-pi, pi] since the previous broadcast (net of an event's heading change): reported so
-  // the observers can shift their state instead of seeing a 2 pi step as an error.
-  const int robot_count = design_.robotCount();
-  Vector wraps = Vector::Zero(robot_count);
-  if (static_cast<int>(last_->theta_bar.size()) == robot_count)
-  {
-    const double expected = msg->event ? wrapAngle(-msg->event_heading_change) : 0.0;
-    for (int j = 0; j < robot_count; ++j)
-    {
-      const double change = eval.theta_bar(j) - last_->theta_bar[j] - expected;
-      wraps(j) = change - wrapAngle(change);
+      ROS_INFO_STREAM("platoon_broadcaster: command " << outcome.command_id << " in event " << msg->event_id
+                                                      << " at t = " << now.toSec() << " s: " << outcome.message);
     }
   }
-  const Vector wrap_h = design_.H.rightCols(robot_count) * wraps;
-  msg->wrap_theta_bar.assign(wraps.data(), wraps.data() + robot_count);
-  msg->wrap_h.assign(wrap_h.data(), wrap_h.data() + wrap_h.size());
-  msg->sequence = last_->sequence + 1;
-  msg->header.stamp = now;
-  msg->header.frame_id = map_frame_;
-  if (msg->event || msg->event_stamp.isZero())
-  {
-    msg->event_stamp = now;
-  }
-  msg->shape = state_.shape;
-  msg->path_heading = state_.segment.heading;
-  msg->path_point.x = state_.segment.point_x;
-  msg->path_point.y = state_.segment.point_y;
-  msg->robots = design_.robots;
-  msg->theta_bar.assign(eval.theta_bar.data(), eval.theta_bar.data() + eval.theta_bar.size());
-  msg->h.assign(eval.h.data(), eval.h.data() + eval.h.size());
-  msg->event_id = state_.event_id;
-  msg->halt = false;
-  msg->halt_reason.clear();
   if (monitor_controllers_)
   {
     std::ostringstream silent;
@@ -263,7 +191,6 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
     }
   }
   state_pub_.publish(msg);
-  last_ = msg;
   publishMarkers(poses);
   if (msg->halt)
   {
@@ -271,7 +198,7 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
   }
   else
   {
-    report(diagnostic_msgs::DiagnosticStatus::OK, "broadcasting shape '" + state_.shape + "'");
+    report(diagnostic_msgs::DiagnosticStatus::OK, "broadcasting shape '" + msg->shape + "'");
   }
 }
 
@@ -289,7 +216,7 @@ void PlatoonBroadcaster::report(unsigned char level, const std::string& message)
   reported_ = message;
   last_report_ = now;
   publishDiagnostic(diagnostics_pub_, "formation_control: platoon broadcaster", "platoon", level, message,
-                    {{"shape", state_.shape}, {"event_id", std::to_string(state_.event_id)}});
+                    {{"shape", encoder_->state().shape}, {"event_id", std::to_string(encoder_->state().event_id)}});
 }
 
 }  // namespace formation_control
@@ -332,10 +259,11 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses)
     m.color.a = 1.0;
     return m;
   };
-  const Matrix& offsets = design_.shapes.at(state_.shape);
+  const FormationState& state = encoder_->state();
+  const Matrix& offsets = design_.shapes.at(state.shape);
   double ref_x = 0.0, ref_y = 0.0;
-  formationReferencePoint(offsets, state_.segment, poses, &ref_x, &ref_y);
-  const double c = std::cos(state_.segment.heading), s = std::sin(state_.segment.heading);
+  formationReferencePoint(offsets, state.segment, poses, &ref_x, &ref_y);
+  const double c = std::cos(state.segment.heading), s = std::sin(state.segment.heading);
   for (std::size_t i = 0; i < poses.size(); ++i)
   {
     const int id = static_cast<int>(i);
@@ -386,10 +314,10 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses)
   }
   visualization_msgs::Marker path = base("path", 0, visualization_msgs::Marker::LINE_LIST);
   geometry_msgs::Point a, b;
-  a.x = state_.segment.point_x - 100.0 * c;
-  a.y = state_.segment.point_y - 100.0 * s;
-  b.x = state_.segment.point_x + 100.0 * c;
-  b.y = state_.segment.point_y + 100.0 * s;
+  a.x = state.segment.point_x - 100.0 * c;
+  a.y = state.segment.point_y - 100.0 * s;
+  b.x = state.segment.point_x + 100.0 * c;
+  b.y = state.segment.point_y + 100.0 * s;
   path.points = {a, b};
   path.scale.x = 0.02;
   path.color.r = 1.0;

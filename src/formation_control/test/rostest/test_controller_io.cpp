@@ -84,6 +84,10 @@ protected:
       state.theta_bar = {0.4, 0.0};
       state.h = {h1, -0.1};
       state.event_jump_h = {0.0, 0.0};
+      state.wrap_theta_bar = {0.0, 0.0};
+      state.wrap_turns = {0, 0};
+      state.wrap_h = {0.0, 0.0};
+      state.event_jump_h_total = {0.0, 0.0};
       state.event_id = event_id;
       state.sequence = ++sequence_;
       state.halt = halt;

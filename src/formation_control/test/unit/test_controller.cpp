@@ -237,6 +237,50 @@ TEST(ClosedLoop, EventShiftKeepsTheObserverErrorZero)
   EXPECT_GT(peak_without, 10.0 * peak_with);
 }
 
+TEST(ClosedLoop, WrapShiftKeepsTheObserverErrorZero)
+{
+  // theta_bar_1 wraps by -2 pi (robot1 turned through pi), theta_bar_2 by +2 pi, and h by H's theta_bar columns
+  // times that: the jump of S the broadcast's wrap counters give, which applyStateJump must turn into the same jump
+  // of L S. (Both wrap: in this design each robot's L S does not see the other robot's wrap alone.)
+  const Design design = paperDesign();
+  const Vector s0 = (Vector(4) << 0.3, -0.2, 0.5, -0.4).finished();
+  Vector s_jump(4);
+  s_jump.head(2) << -2.0 * M_PI, 2.0 * M_PI;
+  s_jump.tail(2) = design.H.rightCols(2) * s_jump.head(2);
+  std::vector<ObserverController> controllers;
+  controllers.emplace_back(design, 0);
+  controllers.emplace_back(design, 1);
+  const ClosedLoopRun run = runLinear(design, s0, 10.0, true, &controllers);
+  const Vector s_wrapped = run.final_state + s_jump;
+  for (int i = 0; i < 2; ++i)
+  {
+    const Matrix& L = design.observers[i].L;
+    const double error_without = (controllers[i].observerState() - L * s_wrapped).norm();
+    controllers[i].applyStateJump(s_jump);
+    const double error_with = (controllers[i].observerState() - L * s_wrapped).norm();
+    EXPECT_LT(error_with, 1e-4) << "robot " << i;  // the small sampled-data residual before the wrap
+    EXPECT_GT(error_without, 1.0) << "robot " << i;
+  }
+}
+
+TEST(ObserverController, StateJumpShiftsZByLTimesTheJumpOnceInitialised)
+{
+  const Design design = paperDesign();
+  ObserverController controller(design, 0);
+  const Vector jump = (Vector(4) << 2.0 * M_PI, 0.0, 0.3, -0.7).finished();
+  controller.applyStateJump(jump);  // nothing to shift yet: the first step initialises z from y
+  const Vector y = (Vector(3) << 0.1, 0.2, 0.3).finished();
+  controller.step(y, 0.05);
+  ObserverController reference(design, 0);
+  reference.step(y, 0.05);
+  EXPECT_NEAR(controller.observerState()(0), reference.observerState()(0), 1e-15);
+  const Vector before = controller.observerState();
+  controller.applyStateJump(jump);
+  const Vector expected = before + design.observers[0].L * jump;
+  EXPECT_NEAR(controller.observerState()(0), expected(0), 1e-12);
+  EXPECT_GT(std::abs(controller.observerState()(0) - before(0)), 0.1);
+}
+
 TEST(Limits, SpeedAndAccelerationClamps)
 {
   Limits limits;

@@ -4,6 +4,7 @@
 #define FORMATION_CONTROL_ROS_CENTRALIZED_CONTROLLER_ROS_H
 
 #include "formation_control/PlatoonState.h"
+#include "formation_control/broadcast_tracker.h"
 #include "formation_control/observer_controller.h"
 
 #include <ros/ros.h>
@@ -29,13 +30,14 @@ private:
   Design design_;
   double period_ = 0.05, timeout_ = 0.3;
   std::unique_ptr<CentralizedController> controller_;
+  std::unique_ptr<BroadcastTracker> tracker_;  ///< the protocol: validation, order, gaps
+  StatusAnnouncer announcer_;
   std::vector<ros::Publisher> cmd_pubs_, state_pubs_;
   ros::Publisher diagnostics_pub_;
   ros::Subscriber platoon_sub_;
   ros::Timer watchdog_;
-  ros::Time last_stamp_, last_report_;
   bool running_ = false;
-  std::string status_ = "waiting for the first broadcast", reported_;
+  std::string status_ = "waiting for the first broadcast";
   uint32_t event_id_ = 0;
 };
 

@@ -4,6 +4,7 @@
 #define FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H
 
 #include "formation_control/PlatoonState.h"
+#include "formation_control/broadcast_tracker.h"
 #include "formation_control/observer_controller.h"
 
 #include <nav_msgs/Odometry.h>
@@ -32,16 +33,17 @@ private:
   void stop(const std::string& why);
   bool mapHeading(double* theta);
   void publishState(const ros::Time& stamp, const Vector& y, const ControllerStep& step);
-  void reportStatus(bool force);
+  void reportStatus();
 
   ros::NodeHandle nh_;
   std::string robot_;
   int robot_index_ = -1;
-  int function_count_ = 0;
   double period_ = 0.05;  ///< nominal control period [s]
   double timeout_ = 0.3;  ///< input age at which the robot stops [s]
   std::string map_frame_, odom_frame_;
   std::unique_ptr<ObserverController> controller_;
+  std::unique_ptr<BroadcastTracker> tracker_;  ///< the protocol: validation, order, gaps, jumps
+  StatusAnnouncer announcer_;
 
   ros::Subscriber platoon_sub_, odom_sub_, tf_static_sub_;
   ros::Publisher cmd_pub_, state_pub_, diagnostics_pub_;
@@ -49,14 +51,12 @@ private:
   tf2_ros::Buffer static_tf_;
 
   nav_msgs::Odometry::ConstPtr odom_;
-  ros::Time last_odom_receipt_, last_broadcast_stamp_, last_status_report_;
+  ros::Time last_odom_receipt_;
   uint32_t last_event_id_ = 0;
-  uint32_t last_sequence_ = 0;
   bool running_ = false;
   bool have_map_offset_ = false;
   double map_offset_yaw_ = 0.0;  ///< yaw of map -> odom [rad]
   std::string status_ = "waiting for the first broadcast";
-  std::string reported_status_;
 };
 
 }  // namespace formation_control

@@ -6,6 +6,7 @@
 #include "formation_control/FormationCommand.h"
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
+#include "formation_control/platoon_broadcast.h"
 #include "formation_control/platoon_functions.h"
 
 #include <nav_msgs/Odometry.h>
@@ -14,7 +15,6 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,11 +45,7 @@ private:
   std::string pose_source_, map_frame_, base_frame_suffix_;
   double timeout_ = 0.3, controller_timeout_ = 1.0;
   bool monitor_controllers_ = true;
-  FormationState state_;
-  PlatoonState::Ptr last_;  ///< event fields carried from broadcast to broadcast
-  std::deque<FormationCommand> pending_;
-  uint32_t last_command_id_ = 0;
-  bool any_command_ = false;
+  std::unique_ptr<PlatoonBroadcastEncoder> encoder_;  ///< the protocol: events, wraps, sequence numbers
 
   std::vector<nav_msgs::Odometry::ConstPtr> ground_truth_;
   std::vector<ros::Time> ground_truth_receipt_;

@@ -1,0 +1,92 @@
+#include "formation_control/broadcast_tracker.h"
+
+#include <algorithm>
+#include <sstream>
+
+namespace formation_control
+{
+BroadcastTracker::BroadcastTracker(const Design& design, double period, double timeout)
+  : design_(design), period_(period), timeout_(timeout)
+{}
+
+BroadcastDecision BroadcastTracker::stop(const std::string& reason)
+{
+  running_ = false;
+  BroadcastDecision decision;
+  decision.action = BroadcastDecision::Action::stop;
+  decision.reason = reason;
+  return decision;
+}
+
+BroadcastDecision BroadcastTracker::offer(const PlatoonBroadcast& broadcast, double now)
+{
+  if (broadcast.halt)
+  {
+    return stop("halted by the broadcaster: " + broadcast.halt_reason);
+  }
+  const std::string mismatch = findBroadcastMismatch(design_, broadcast);
+  if (!mismatch.empty())
+  {
+    return stop("broadcast rejected: " + mismatch);
+  }
+  if (now - broadcast.stamp > timeout_)
+  {
+    std::ostringstream out;
+    out << "broadcast stale: older than the timeout of " << timeout_ << " s";
+    return stop(out.str());
+  }
+  BroadcastDecision decision;
+  if (!running_)
+  {
+    decision.action = BroadcastDecision::Action::use;
+    decision.initialise = true;
+    decision.dt = period_;
+    running_ = true;
+    last_ = broadcast;
+    return decision;
+  }
+  // Serial-number arithmetic: the sequence may wrap past 2^32 (after 6.8 years at 20 Hz).
+  const int32_t ahead = static_cast<int32_t>(broadcast.sequence - last_.sequence);
+  if (ahead <= 0)
+  {
+    decision.reason = ahead == 0 ? "a duplicate of the last used broadcast" : "older than the last used broadcast";
+    return decision;  // a broadcaster restarted from sequence 1 ends here too, until its robots time out
+  }
+  const double since = broadcast.stamp - last_.stamp;
+  if (since <= 0.0)
+  {
+    decision.reason = "stamped no later than the last used broadcast";
+    return decision;
+  }
+  const int32_t new_events = static_cast<int32_t>(broadcast.event_id - last_.event_id);
+  if (new_events < 0)
+  {
+    std::ostringstream out;
+    out << "broadcast rejected: event_id went back from " << last_.event_id << " to " << broadcast.event_id;
+    return stop(out.str());
+  }
+  decision.action = BroadcastDecision::Action::use;
+  decision.state_jump = stateJumpBetween(design_, last_, broadcast);
+  decision.dt = std::min(since, 2.0 * period_);
+  decision.missed = static_cast<uint32_t>(ahead - 1);
+  decision.new_events = static_cast<uint32_t>(new_events);
+  last_ = broadcast;
+  return decision;
+}
+
+bool StatusAnnouncer::shouldAnnounce(bool ok, const std::string& message, double now)
+{
+  const bool changed = !announced_any_ || ok != last_ok_ || message != last_message_;
+  const bool heartbeat = ok && (now - last_time_ >= heartbeat_ || now < last_time_);
+  if (!changed && !heartbeat)
+  {
+    return false;
+  }
+  announced_any_ = true;
+  last_ok_ = ok;
+  last_message_ = message;
+  last_time_ = now;
+  return true;
+}
+
+}  // namespace formation_control

@@ -1,0 +1,46 @@
+#include "formation_control/parameter_rules.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace formation_control
+{
+std::string positiveNumberRule(double value)
+{
+  if (std::isfinite(value) && value > 0.0)
+  {
+    return "";
+  }
+  std::ostringstream out;
+  out << "must be a positive number, got " << value;
+  return out.str();
+}
+
+std::string nonNegativeIntegerRule(int value)
+{
+  return value >= 0 ? "" : "must not be negative, got " + std::to_string(value);
+}
+
+std::string choiceRule(const std::string& value, const std::vector<std::string>& allowed)
+{
+  for (const auto& option : allowed)
+  {
+    if (value == option)
+    {
+      return "";
+    }
+  }
+  std::string options;
+  for (std::size_t j = 0; j < allowed.size(); ++j)
+  {
+    options += (j == 0 ? "'" : j + 1 == allowed.size() ? " or '" : ", '") + allowed[j] + "'";
+  }
+  return "must be " + options + ", got '" + value + "'";
+}
+
+std::string nonEmptyRule(const std::string& value)
+{
+  return value.empty() ? "must not be empty" : "";
+}
+
+}  // namespace formation_control
