@@ -8,6 +8,31 @@ namespace formation_control
 {
 namespace
 {
+// A parameter's value in words, for a message that it has the wrong type.
+std::string shown(XmlRpc::XmlRpcValue& raw)
+{
+  switch (raw.getType())
+  {
+    case XmlRpc::XmlRpcValue::TypeString:
+      return "the string '" + static_cast<std::string>(raw) + "'";
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return static_cast<bool>(raw) ? "true" : "false";
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return "the integer " + std::to_string(static_cast<int>(raw));
+    case XmlRpc::XmlRpcValue::TypeDouble: {
+      std::ostringstream out;
+      out << "the number " << static_cast<double>(raw);
+      return out.str();
+    }
+    case XmlRpc::XmlRpcValue::TypeArray:
+      return "a list of " + std::to_string(raw.size()) + " entries";
+    case XmlRpc::XmlRpcValue::TypeStruct:
+      return "a dictionary";
+    default:
+      return "a value of another type";
+  }
+}
+
 bool getStringParam(const ros::NodeHandle& pnh, const std::string& name, std::string* value)
 {
   return pnh.getParam(name, *value) || ros::param::get("/formation/" + name, *value);
@@ -90,7 +115,7 @@ double ParameterReader::number(const std::string& name, double default_value)
   }
   else
   {
-    fail(name, "must be a number, got " + raw.toXml());
+    fail(name, "must be a number, got " + shown(raw));
     return default_value;
   }
   if (!std::isfinite(value))
@@ -118,7 +143,7 @@ int ParameterReader::integer(const std::string& name, int default_value)
   }
   if (raw.getType() != XmlRpc::XmlRpcValue::TypeInt)
   {
-    fail(name, "must be an integer, got " + raw.toXml());
+    fail(name, "must be an integer, got " + shown(raw));
     return default_value;
   }
   return static_cast<int>(raw);
@@ -133,7 +158,7 @@ bool ParameterReader::boolean(const std::string& name, bool default_value)
   }
   if (raw.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
   {
-    fail(name, "must be true or false, got " + raw.toXml());
+    fail(name, "must be true or false, got " + shown(raw));
     return default_value;
   }
   return static_cast<bool>(raw);
@@ -148,7 +173,7 @@ std::string ParameterReader::text(const std::string& name, const std::string& de
   }
   if (raw.getType() != XmlRpc::XmlRpcValue::TypeString)
   {
-    fail(name, "must be a string, got " + raw.toXml());
+    fail(name, "must be a string, got " + shown(raw));
     return default_value;
   }
   return static_cast<std::string>(raw);
@@ -174,7 +199,7 @@ std::vector<double> ParameterReader::numbers(const std::string& name, const std:
   const std::string rule = "must be a list of " + std::to_string(size) + " finite numbers " + meaning;
   if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray || static_cast<std::size_t>(raw.size()) != size)
   {
-    fail(name, rule + ", got " + raw.toXml());
+    fail(name, rule + ", got " + shown(raw));
     return default_value;
   }
   std::vector<double> values(size);
@@ -191,7 +216,7 @@ std::vector<double> ParameterReader::numbers(const std::string& name, const std:
     }
     if ((type != XmlRpc::XmlRpcValue::TypeDouble && type != XmlRpc::XmlRpcValue::TypeInt) || !std::isfinite(values[j]))
     {
-      fail(name, rule + ", got " + raw.toXml());
+      fail(name, rule + ", got " + shown(raw));
       return default_value;
     }
   }

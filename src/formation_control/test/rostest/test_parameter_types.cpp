@@ -52,7 +52,7 @@ TEST(ParameterTypes, TheObserverControllerRefusesAWrongTypeNamingTheParameter)
   const std::string ns = "/types/robot1", pnh = "/types/robot1/observer_controller";
   EXPECT_EQ(refusal<ObserverControllerRos>(ns, pnh, {}), "");
   const std::string rate = refusal<ObserverControllerRos>(ns, pnh, {{"rate", XmlRpc::XmlRpcValue("fast")}});
-  EXPECT_NAMES(rate, "parameter /types/robot1/observer_controller/rate must be a number");
+  EXPECT_NAMES(rate, "parameter /types/robot1/observer_controller/rate must be a number, got the string 'fast'");
   EXPECT_NAMES(refusal<ObserverControllerRos>(ns, pnh, {{"timeout", XmlRpc::XmlRpcValue(true)}}),
                "observer_controller/timeout must be a number");
   EXPECT_NAMES(refusal<ObserverControllerRos>(ns, pnh, {{"robot", XmlRpc::XmlRpcValue(1)}}),
