@@ -2,8 +2,9 @@
 # Every benchmark of the workspace; each prints its figures and none fails on time.
 #   bash scripts/bench.sh            (builds first if needed)
 set -uo pipefail
+# shellcheck source=scripts/env.sh
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
-cd "$REPO_ROOT"
+cd "$REPO_ROOT" || exit 1
 build_workspace >/dev/null || { echo "build failed"; exit 1; }
 source_workspace
 

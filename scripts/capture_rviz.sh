@@ -9,6 +9,7 @@
 #     --replay    sim seconds replayed before the capture (default 4: two marker messages at rate_factor 10)
 # Needs a sourced workspace (formation_control's messages) and Debian's rviz, xvfb, x11-utils, imagemagick.
 set -euo pipefail
+# shellcheck source=scripts/env.sh
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 
 usage() { echo "usage: $0 BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS] [--replay SECONDS]" >&2; exit 2; }

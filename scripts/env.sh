@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by every script: Debian's python first (a pyenv python3 must never reach catkin), repo root known.
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -8,6 +9,7 @@ export ROSCONSOLE_STDOUT_LINE_BUFFERED=1
 # Build the workspace (incremental); extra arguments go to catkin_make. compile_commands.json is for
 # clang-tidy (scripts/lint.sh); ccache, with paths taken relative to the clone, makes a second clone's build
 # mostly cache hits.
+# shellcheck disable=SC2120  # callers may pass catkin_make arguments, or none
 build_workspace()
 {
   local launcher=()

@@ -3,8 +3,9 @@
 # (the repo's .clang-tidy) on the ROS-free cores, shellcheck on every shell script, flake8 (.flake8) on the
 # Python. clang-tidy reads build/compile_commands.json, which the build writes.
 set -uo pipefail
+# shellcheck source=scripts/env.sh
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
-cd "$REPO_ROOT"
+cd "$REPO_ROOT" || exit 1
 out="${1:-build/lint_results}"
 mkdir -p "$out"
 rc=0
@@ -22,6 +23,21 @@ open(path, "w").write('<?xml version="1.0"?>\n<testsuite name="lint" tests="1" f
 PY
 }
 
+# One check's outcome: a line, the log's head when it failed, and its JUnit file. Uses $status and $log.
+report()  # name, message when clean, command that shows the log's findings
+{
+  local name=$1 clean=$2
+  shift 2
+  if [ "$status" -eq 0 ]; then
+    echo "lint: $clean"
+  else
+    echo "lint: $name FAILED"
+    "$@" "$log"
+    rc=1
+  fi
+  write_junit "$name" "$status" "$log"
+}
+
 mapfile -t sources < <(git ls-files -co --exclude-standard 'src/*.cpp' 'src/*.h' 'src/*.hpp' 'test/*.cpp' 'test/*.h' | sort -u)
 log=$(mktemp)
 if [ ${#sources[@]} -gt 0 ]; then
@@ -30,14 +46,12 @@ if [ ${#sources[@]} -gt 0 ]; then
 else
   status=0
 fi
-[ $status -eq 0 ] && echo "lint: clang-format clean (${#sources[@]} files)" || { echo "lint: clang-format FAILED"; head -40 "$log"; rc=1; }
-write_junit clang_format $status "$log"
+report clang_format "clang-format clean (${#sources[@]} files)" head -40
 
 catkin_lint --strict -W2 --ignore missing_rosdep_key src/ >"$log" 2>&1
 status=$?
 # catkin_lint warns once that it cannot load the rosdep database (no rosdep on Debian 12); that is not a finding.
-[ $status -eq 0 ] && echo "lint: catkin_lint clean" || { echo "lint: catkin_lint FAILED"; cat "$log"; rc=1; }
-write_junit catkin_lint $status "$log"
+report catkin_lint "catkin_lint clean" cat
 # clang-tidy on the ROS-free cores (the libraries that must build and test without ROS).
 mapfile -t cores < <(git ls-files -co --exclude-standard 'src/formation_design/src/*.cpp' 'src/observer_design/src/*.cpp' \
   'src/formation_control/src/core/*.cpp' 'src/amigobot_sim/src/core/*.cpp' 'src/amigobot_driver/src/*.cpp' | sort -u)
@@ -45,26 +59,23 @@ if [ ! -f build/compile_commands.json ]; then
   echo "lint: clang-tidy needs build/compile_commands.json (build the workspace first)" >"$log"
   status=1
 else
-  run-clang-tidy -quiet -j "$(nproc)" -p build "${cores[@]/#/$REPO_ROOT/}" >"$log" 2>&1
+  # The compile commands are GCC's: clang must not stop at GCC-only warning flags.
+  run-clang-tidy -quiet -j "$(nproc)" -p build -extra-arg=-Wno-unknown-warning-option "${cores[@]/#/$REPO_ROOT/}" >"$log" 2>&1
   status=$?
   # run-clang-tidy exits 0 when clang-tidy only warned: every warning is a finding here.
   if [ $status -eq 0 ] && grep -q "warning:" "$log"; then status=1; fi
 fi
-[ $status -eq 0 ] && echo "lint: clang-tidy clean (${#cores[@]} core files)" ||
-  { echo "lint: clang-tidy FAILED"; grep -A3 "warning:\|error:" "$log" | head -80; rc=1; }
-write_junit clang_tidy $status "$log"
+report clang_tidy "clang-tidy clean (${#cores[@]} core files)" grep -A3 -m 40 "warning:\|error:"
 
 mapfile -t shells < <(git ls-files -co --exclude-standard '*.sh' '.ci/run' | sort -u)
 shellcheck -x "${shells[@]}" >"$log" 2>&1
 status=$?
-[ $status -eq 0 ] && echo "lint: shellcheck clean (${#shells[@]} scripts)" || { echo "lint: shellcheck FAILED"; head -60 "$log"; rc=1; }
-write_junit shellcheck $status "$log"
+report shellcheck "shellcheck clean (${#shells[@]} scripts)" head -60
 
 mapfile -t pythons < <(git ls-files -co --exclude-standard '*.py' | sort -u)
 /usr/bin/python3 -m flake8 "${pythons[@]}" >"$log" 2>&1
 status=$?
-[ $status -eq 0 ] && echo "lint: flake8 clean (${#pythons[@]} files)" || { echo "lint: flake8 FAILED"; head -60 "$log"; rc=1; }
-write_junit flake8 $status "$log"
+report flake8 "flake8 clean (${#pythons[@]} files)" head -60
 
 rm -f "$log"
 exit $rc

@@ -10,8 +10,9 @@
 #     --no-build  skip install and build; use the workspace in $MAIN_JOB_SETUP (default devel/setup.bash)
 #     --no-rviz   skip the rviz captures
 set -euo pipefail
+# shellcheck source=scripts/env.sh
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
-cd "$REPO_ROOT"
+cd "$REPO_ROOT" || exit 1
 
 short=false
 build=true

@@ -105,7 +105,8 @@ class Run:
         t_cut = self.time_origin + duration
         self.t_end = min([self.truth[robot][-1, 0] for robot in robots] + [t_cut])
         if self.t_end < t_cut - 0.5:
-            print("make_figures: warning: %s ends at %.1f s, before the %.1f s asked for" % (bag_path, self.t_end, t_cut))
+            print("make_figures: warning: %s ends at %.1f s, before the %.1f s asked for"
+                  % (bag_path, self.t_end, t_cut))
         self._require_ground_truth_from_start()
         for robot in robots:
             self.commands[robot] = self.commands[robot][self.commands[robot][:, 0] <= self.t_end]
@@ -359,7 +360,8 @@ def fig_states(run, number, path):
     mask = t >= -1e-9
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     for i, robot in enumerate(d.robots):
-        ax1.plot(t[mask], run.theta_bar[mask, i], color=ROBOT_COLOURS[i], label="theta_%d (%s heading)" % (i + 1, robot))
+        ax1.plot(t[mask], run.theta_bar[mask, i], color=ROBOT_COLOURS[i],
+                 label="theta_%d (%s heading)" % (i + 1, robot))
     for k in range(run.h.shape[1]):
         ax2.plot(t[mask], run.h[mask, k], color=ROBOT_COLOURS[(k + 2) % len(ROBOT_COLOURS)], label="h_%d" % (k + 1))
     ax1.set_ylabel("theta [rad]")
@@ -461,7 +463,8 @@ def fig_switch(run, path):
             sub.plot([], [], "k-", alpha=0.5, label="last 8 s")
             sub.legend(loc="lower left", fontsize=7)
     err = fig.add_subplot(grid[2, :])
-    err.semilogy(t[mask], np.maximum(run.error[mask], 1e-5), color="k", lw=1.0, label="formation error max(|h|, |theta_bar|)")
+    err.semilogy(t[mask], np.maximum(run.error[mask], 1e-5), color="k", lw=1.0,
+                 label="formation error max(|h|, |theta_bar|)")
     err.axhline(TOLERANCE, color="tab:red", ls=":", label="tolerance %.2f" % TOLERANCE)
     for w in run.windows[1:]:
         err.axvline(w["start"] - run.time_origin, color="0.5", ls="--", lw=0.8)
@@ -534,7 +537,8 @@ def summary_rows(m):
         ("commands above the limits", fmt(m["limit_violations"])),
         ("clamp time, any robot [s]", fmt(m["clamp_time_any"], 2)),
         ("clamp time per robot [s]", ", ".join("%s %s" % (r, fmt(v, 2)) for r, v in m["clamp_time_per_robot"].items())),
-        ("observer orders", ", ".join("%s %d" % kv for kv in (obs["orders"].items() if obs else [])) or "n/a (no observers)"),
+        ("observer orders",
+         ", ".join("%s %d" % kv for kv in (obs["orders"].items() if obs else [])) or "n/a (no observers)"),
         ("observer error initial [m, rad]", fmt(obs["initial"], 4) if obs else "n/a"),
         ("observer error peak [m, rad]", fmt(obs["peak"], 4) if obs else "n/a"),
         ("observer error final [m, rad]", fmt(obs["final"], 6) if obs else "n/a"),
@@ -590,7 +594,8 @@ def write_summary(path, runs, metrics, designs, figures, captures, args):
         lines += ["### %s" % scenario, "",
                   "Design `%s`: exact %s, spectral abscissa %s, observer orders %s." %
                   (os.path.relpath(design.path, os.path.dirname(path)), v.get("exact"),
-                   fmt(float(v.get("spectral_abscissa", float("nan"))), 4), ", ".join("%s %d" % kv for kv in design.order.items())), ""]
+                   fmt(float(v.get("spectral_abscissa", float("nan"))), 4),
+                   ", ".join("%s %d" % kv for kv in design.order.items())), ""]
         if report:
             lines += ["```", report.rstrip(), "```", ""]
     with open(path + ".tmp", "w") as stream:
@@ -675,7 +680,8 @@ def main():
     for c in args.captures:
         what = "offscreen rviz capture (robots, trails, desired slots, path line) at the end of the run"
         if os.path.basename(c).startswith("rviz_paper_section4"):
-            what += ("; robots drawn with a 0.8 m radius to be seen 30 m apart; the paper's shape has zero offsets, so the "
+            what += ("; robots drawn with a 0.8 m radius to be seen 30 m apart; "
+                     "the paper's shape has zero offsets, so the "
                      "broadcaster draws both desired slots at the formation's reference point on the path line")
         captures.append((os.path.basename(c), what))
     write_summary(os.path.join(out, "summary.md"), runs, metrics, designs, figures, captures, args)

@@ -2,8 +2,9 @@
 # The test command: install, build, run every unit test, rostest and lint check, then print
 # "N passed, M failed" and exit non-zero on any failure (catkin_make run_tests would exit 0).
 set -uo pipefail
+# shellcheck source=scripts/env.sh
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
-cd "$REPO_ROOT"
+cd "$REPO_ROOT" || exit 1
 
 bash scripts/install_deps.sh || { echo "install failed"; echo "0 passed, 1 failed"; exit 1; }
 
@@ -16,6 +17,8 @@ source_workspace
 
 rm -rf build/test_results build/lint_results
 mkdir -p build/lint_results
+# CTEST_ARGS: extra ctest arguments, split on spaces (e.g. CTEST_ARGS="-R formation -j 2").
+# shellcheck disable=SC2086
 (cd build && ctest --output-on-failure ${CTEST_ARGS:-})
 ctest_rc=$?
 

@@ -86,6 +86,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_options(test_driver_bad_params PRIVATE ${AMIGOBOT_WARNINGS})
   target_link_libraries(test_driver_bad_params ${PROJECT_NAME}_core ${catkin_LIBRARIES})
   add_dependencies(test_driver_bad_params ${PROJECT_NAME}_node)
+  target_compile_definitions(test_driver_bad_params PRIVATE DRIVER_NODE_BIN="$<TARGET_FILE:${PROJECT_NAME}_node>")
 
   # libFuzzer target for the parser, built with clang when it and the libFuzzer runtime are available
   # (test/fuzz/README.md); test_fuzz_parser runs it for ~10 s on the seed corpus, or reports SKIPPED.

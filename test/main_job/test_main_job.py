@@ -173,7 +173,8 @@ def main():
                      "centralized %.2f s, decentralized %.2f s" % (conv_c, conv_d))
     checks.write_junit(args.junit)
     failed = sum(1 for c in checks.cases if not c[1])
-    print("main_job test: %d checks, %d failed, %.1f s wall (results in %s)" % (len(checks.cases), failed, wall, results))
+    print("main_job test: %d checks, %d failed, %.1f s wall (results in %s)"
+          % (len(checks.cases), failed, wall, results))
     if not args.keep and failed == 0:
         shutil.rmtree(results, ignore_errors=True)
     return 1 if failed else 0

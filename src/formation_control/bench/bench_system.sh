@@ -55,13 +55,13 @@ echo "## 3. real-time factor of the simulated system (rate_factor 0 = simulator 
 echo "#    'running' = share of controller steps not stopped by the 0.3 s timeout, i.e. whether the loop keeps up"
 for spec in "$repo/scenarios/turn5.yaml" "$out/line20.yaml"; do
   name=$(basename "$spec" .yaml)
-  robots=$(/usr/bin/python3 -c "import yaml,sys; print(' '.join(yaml.safe_load(open(sys.argv[1]))['robots']))" "$spec")
-  n=$(echo $robots | wc -w)
+  read -r -a robots <<< "$(/usr/bin/python3 -c "import yaml,sys; print(' '.join(yaml.safe_load(open(sys.argv[1]))['robots']))" "$spec")"
+  n=${#robots[@]}
   for factor in ${RATE_FACTORS:-0 50 20 10}; do
-    roslaunch "$repo/launch/sim_formation.launch" spec:="$spec" scenario:="$name" rate_factor:=$factor sonar_rate:=0 \
+    roslaunch "$repo/launch/sim_formation.launch" spec:="$spec" scenario:="$name" rate_factor:="$factor" sonar_rate:=0 \
       design:="$out/$name.design.yaml" > "$out/rtf_${name}_$factor.log" 2>&1 &
     launch_pid=$!
-    /usr/bin/python3 "$here/measure_rtf.py" --seconds "$seconds" --label "N=$n,k=$factor" --robots $robots
+    /usr/bin/python3 "$here/measure_rtf.py" --seconds "$seconds" --label "N=$n,k=$factor" --robots "${robots[@]}"
     kill -INT $launch_pid; wait $launch_pid 2>/dev/null
   done
 done

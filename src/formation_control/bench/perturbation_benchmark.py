@@ -58,7 +58,8 @@ def main():
         for run in range(args.runs):
             path = perturbed_spec(spec, rng, args.position, args.heading, args.out, "%02d" % run)
             cmd = ["rostest", "--text", "--package=formation_control",
-                   "--pkgdir=" + os.path.join(REPO, "src", "formation_control"), os.path.join(REPO, "test", "formation.test"),
+                   "--pkgdir=" + os.path.join(REPO, "src", "formation_control"),
+                   os.path.join(REPO, "test", "formation.test"),
                    "scenario:=" + name, "spec:=" + path, "mode:=" + args.mode,
                    "rate_factor:=%g" % args.rate_factor]
             if args.design_dir:
@@ -66,8 +67,8 @@ def main():
             result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             ok = result.returncode == 0
             passed += ok
-            detail = " | ".join(m.strip() for m in re.findall(r"(min centre distance.*|max error after settle_time [^ ]+)",
-                                                           result.stdout))
+            found = re.findall(r"(min centre distance.*|max error after settle_time [^ ]+)", result.stdout)
+            detail = " | ".join(m.strip() for m in found)
             print("%-8s run %2d: %s  %s" % (name, run, "ok  " if ok else "FAIL", detail[:200]), flush=True)
             if not ok:
                 failures.append(path)

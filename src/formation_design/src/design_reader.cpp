@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -344,7 +345,7 @@ ScenarioInfo readScenario(const YAML::Node& node, int robot_count)
     {
       fail("scenario.schedule", "expected a list of {t, shape, heading}");
     }
-    double previous_time = -INFINITY;
+    double previous_time = -std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < schedule.size(); ++i)
     {
       const std::string path = at("scenario.schedule", i);
@@ -393,13 +394,13 @@ struct Document
 {
   enum class Kind
   {
-    Header,
-    Model,
-    Robot,
-    Unknown
+    HEADER,
+    MODEL,
+    ROBOT,
+    UNKNOWN
   };
-  Kind kind = Kind::Unknown;
-  std::string robot;  ///< Kind::Robot only
+  Kind kind = Kind::UNKNOWN;
+  std::string robot;  ///< Kind::ROBOT only
   std::string_view text;
 };
 
@@ -423,7 +424,7 @@ void identify(Document* doc)
     }
     if (line.substr(0, 6) == "model:")
     {
-      doc->kind = Document::Kind::Model;
+      doc->kind = Document::Kind::MODEL;
     }
     else if (line.substr(0, 6) == "robot:")
     {
@@ -434,13 +435,13 @@ void identify(Document* doc)
       // A quoted name is resolved by parsing the document.
       if (!name.empty() && name[0] != '"' && name[0] != '\'' && name.find('#') == std::string_view::npos)
       {
-        doc->kind = Document::Kind::Robot;
+        doc->kind = Document::Kind::ROBOT;
         doc->robot = std::string(name);
       }
     }
     else if (line.substr(0, 15) == "format_version:")
     {
-      doc->kind = Document::Kind::Header;
+      doc->kind = Document::Kind::HEADER;
     }
     return;
   }
@@ -535,7 +536,7 @@ void readHeader(const YAML::Node& root, Design* d)
     f.alpha = number(required(pf, "platoon_functions", "alpha"), "platoon_functions.alpha");
     f.beta = number(required(pf, "platoon_functions", "beta"), "platoon_functions.beta");
   }
-  f.H = matrix(required(pf, "platoon_functions", "H"), "platoon_functions.H", -1, 3 * robot_count);
+  f.H = matrix(required(pf, "platoon_functions", "H"), "platoon_functions.H", -1, 3 * static_cast<Eigen::Index>(robot_count));
   if (f.H.rows() == 0)
   {
     fail("platoon_functions.H", "needs at least one function");
@@ -579,7 +580,7 @@ void readModel(const YAML::Node& root, Design* d)
   const int n = d->stateCount();
   const YAML::Node model = required(root, "", "model");
   d->A = matrix(required(model, "model", "A"), "model.A", n, n);
-  d->F = matrix(required(model, "model", "F"), "model.F", 2 * d->robotCount(), n);
+  d->F = matrix(required(model, "model", "F"), "model.F", 2 * static_cast<Eigen::Index>(d->robotCount()), n);
   const YAML::Node v = required(root, "", "verification");
   d->verification.exact = boolean(required(v, "verification", "exact"), "verification.exact");
   d->verification.spectral_abscissa =
@@ -690,7 +691,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
   {
     const Document& doc = docs[doc_index];
     const std::string where = "document " + std::to_string(doc_index + 1);
-    if (doc.kind == Document::Kind::Model)
+    if (doc.kind == Document::Kind::MODEL)
     {
       model_seen = true;
       if (options.read_model)
@@ -702,7 +703,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     int robot = -1;
     YAML::Node parsed;
     bool is_parsed = false;
-    if (doc.kind == Document::Kind::Robot)
+    if (doc.kind == Document::Kind::ROBOT)
     {
       robot = d.robotIndex(doc.robot);
       if (robot < 0)

@@ -4,6 +4,9 @@
 
 #include "amigobot_driver/emulator.h"
 
+#include <sys/wait.h>
+#include <cstdio>
+
 namespace amigobot_driver
 {
 TEST(DriverBadParams, RefusesToStartAndNeverTalksToTheRobot)
@@ -26,6 +29,35 @@ TEST(DriverBadParams, RefusesToStartAndNeverTalksToTheRobot)
   for (const auto& n : nodes)
   {
     EXPECT_NE("/bad/amigobot_driver", n) << "the driver should have exited";
+  }
+}
+
+// The same node, started by hand with the same bad values: it exits non-zero and its message names every bad
+// parameter (a wrong type as well as an out-of-range value).
+TEST(DriverBadParams, MessageNamesEveryBadParameter)
+{
+  ros::NodeHandle pnh("~");
+  std::string pty;
+  ASSERT_TRUE(pnh.getParam("pty", pty));
+  const std::string command = std::string(DRIVER_NODE_BIN) +
+                              " __ns:=/bad_by_hand __name:=amigobot_driver _port:=" + pty +
+                              "_unused _cmd_vel_timeout:=-1.0 _baud:=4800 _use_vel2:=maybe 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  char buffer[512];
+  size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0)
+  {
+    output.append(buffer, n);
+  }
+  const int status = pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_NE(WEXITSTATUS(status), 0) << output;
+  EXPECT_NE(output.find("not starting"), std::string::npos) << output;
+  for (const char* name : {"cmd_vel_timeout", "baud", "use_vel2"})
+  {
+    EXPECT_NE(output.find(name), std::string::npos) << "the message does not name " << name << ":\n" << output;
   }
 }
 }  // namespace amigobot_driver
