@@ -41,15 +41,17 @@
        to each robot's ground_truth (pose_source ground_truth) or /tf (pose_source tf) and observer_state; each
        observer controller to its odom and to the broadcast, which it subscribes to last, and it publishes cmd_vel
        (subscribed by the simulator) and observer_state; the centralized controller only to the broadcast.
-       Counting the broadcast's subscribers at its publisher also means the broadcaster is up. -->
+       Counting the broadcast's subscribers at its publisher also means the broadcaster is up. A publisher sees one
+       connection per subscribing process (roscpp merges the subscriptions of one process), so the controllers,
+       all in the nodelet manager, count once on the broadcast; each one's own odom tells that it is there. -->
   <arg name="decentralized" value="$(eval mode == 'decentralized')"/>
   <arg name="relayed" value="$(eval broadcast_topic != '/platoon/state')"/>
   <arg name="wait_ground_truth" value="$(eval int(pose_source == 'ground_truth') + int(listeners))"/>
   <arg name="wait_odom" value="$(eval int(mode == 'decentralized'))"/>
   <arg name="wait_cmd_vel" value="$(eval 1 + int(listeners))"/>
   <arg name="wait_observer_state" value="$(eval 1 + int(listeners))"/>
-  <arg name="wait_state_per_robot" value="$(eval int(mode == 'decentralized'))"/>
-  <arg name="wait_state_fixed" value="$(eval int(mode == 'centralized') + (0 if broadcast_topic != '/platoon/state' else int(listeners)))"/>
+  <arg name="wait_state_per_robot" value="0"/>
+  <arg name="wait_state_fixed" value="$(eval 1 + (0 if broadcast_topic != '/platoon/state' else int(listeners)))"/>
   <arg name="wait_relayed" value="$(eval int(listeners) if broadcast_topic != '/platoon/state' else 0)"/>
   <arg name="wait_tf" value="$(eval int(pose_source == 'tf'))"/>
   <rosparam if="$(arg start_paused)" ns="/amigobot_sim" subst_value="true">

@@ -308,9 +308,12 @@ TEST(Client, ReconnectsAfterTheLinkDropsAndKeepsOdometryContinuous)
   // Over a pty the robot stayed open through the cable pull, so the second handshake had to close it first.
   EXPECT_TRUE(client.status().info.closed_stale_session);
   sleepFor(0.3);
-  std::lock_guard<std::mutex> lock(pose_mutex);
-  EXPECT_NEAR(x_before, last_pose.x, 0.001);
-  EXPECT_NEAR(emulator.state().true_pose.x, last_pose.x, 0.002);
+  {
+    // Released before stop(): the client's thread may be waiting for it in the odometry callback.
+    std::lock_guard<std::mutex> lock(pose_mutex);
+    EXPECT_NEAR(x_before, last_pose.x, 0.001);
+    EXPECT_NEAR(emulator.state().true_pose.x, last_pose.x, 0.002);
+  }
   client.stop();
 }
 

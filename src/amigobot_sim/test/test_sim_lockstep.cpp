@@ -1,6 +1,8 @@
 // rostest against the nodelet in lock-step mode (sim_lockstep.test), and bad parameters for the node.
 #include <gtest/gtest.h>
 
+#include "run_node.h"
+
 #include <sys/wait.h>
 
 #include <array>
@@ -56,20 +58,6 @@ amigobot_sim::Step::Response step(uint32_t steps, double duration = 0.0)
   return srv.response;
 }
 
-// Runs the node with extra command-line arguments; returns (exit status, output).
-std::pair<int, std::string> runNode(const std::string& args)
-{
-  const std::string command = std::string(SIM_NODE_PATH) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer{};
-  while (pipe && fgets(buffer.data(), buffer.size(), pipe))
-  {
-    output += buffer.data();
-  }
-  const int status = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
 }  // namespace
 
 TEST(SimLockstep, TimeAdvancesOnlyByTheStepService)

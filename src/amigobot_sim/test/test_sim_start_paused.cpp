@@ -2,6 +2,8 @@
 // missing and starts when the last one appears; the node gives up after ~start_timeout.
 #include <gtest/gtest.h>
 
+#include "run_node.h"
+
 #include <sys/wait.h>
 
 #include <array>
@@ -40,20 +42,6 @@ struct ClockLog
   std::vector<double> stamps;
 };
 
-// Runs the node with extra command-line arguments; returns (exit status, output).
-std::pair<int, std::string> runNode(const std::string& args)
-{
-  const std::string command = std::string(SIM_NODE_PATH) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer{};
-  while (pipe && fgets(buffer.data(), buffer.size(), pipe))
-  {
-    output += buffer.data();
-  }
-  const int status = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
 }  // namespace
 
 TEST(SimStartPaused, ClockHeldAtZeroUntilTheLastRequiredSubscriberConnects)

@@ -3,6 +3,7 @@
 #include "formation_control/parameter_rules.h"
 
 #include <cmath>
+#include <optional>
 
 namespace formation_control
 {
@@ -33,9 +34,26 @@ std::string shown(XmlRpc::XmlRpcValue& raw)
   }
 }
 
-bool getStringParam(const ros::NodeHandle& pnh, const std::string& name, std::string* value)
+/// The private parameter `name`, else the global `global_name`: true when one is set. A value of another type
+/// than T is a ConfigurationError naming the parameter (it would otherwise read as "not set").
+template <typename T>
+bool getDesignParam(const ros::NodeHandle& pnh, const std::string& name, const std::string& global_name,
+                    XmlRpc::XmlRpcValue::Type type, const char* expected, T* value)
 {
-  return pnh.getParam(name, *value) || ros::param::get("/formation/" + name, *value);
+  for (const std::string& resolved : {pnh.resolveName(name), global_name})
+  {
+    XmlRpc::XmlRpcValue raw;
+    if (!ros::param::get(resolved, raw))
+    {
+      continue;
+    }
+    if (raw.getType() != type)
+    {
+      throw ConfigurationError("parameter " + resolved + " must be " + expected + ", got " + shown(raw));
+    }
+    return ros::param::get(resolved, *value);
+  }
+  return false;
 }
 }  // namespace
 
@@ -43,14 +61,16 @@ Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& option
 {
   Design design;
   std::string error, text, path;
-  if (getStringParam(pnh, "design_yaml", &text))
+  if (getDesignParam(pnh, "design_yaml", "/formation/design_yaml", XmlRpc::XmlRpcValue::TypeString,
+                     "a string (the design file's text)", &text))
   {
     if (!parseDesign(text, &design, &error, options))
     {
       throw ConfigurationError("parameter design_yaml: " + error);
     }
   }
-  else if (getStringParam(pnh, "design", &path))
+  else if (getDesignParam(pnh, "design", "/formation/design", XmlRpc::XmlRpcValue::TypeString,
+                          "a string (a design file's path)", &path))
   {
     if (!loadDesignFile(path, &design, &error, options))
     {
@@ -64,7 +84,8 @@ Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& option
         "/formation/design_yaml or /formation/design");
   }
   std::vector<std::string> robots;
-  if (pnh.getParam("robots", robots) || ros::param::get("/formation/spec/robots", robots))
+  if (getDesignParam(pnh, "robots", "/formation/spec/robots", XmlRpc::XmlRpcValue::TypeArray, "a list of robot names",
+                     &robots))
   {
     if (!checkRobotsMatch(design, robots, &error))
     {
@@ -97,6 +118,38 @@ void ParameterReader::throwIfAnyProblem() const
   }
 }
 
+namespace
+{
+/// An XML-RPC int or double as a double (rosparam writes 1 as an int); nothing for any other type.
+std::optional<double> asNumber(XmlRpc::XmlRpcValue& raw)
+{
+  if (raw.getType() == XmlRpc::XmlRpcValue::TypeDouble)
+  {
+    return static_cast<double>(raw);
+  }
+  if (raw.getType() == XmlRpc::XmlRpcValue::TypeInt)
+  {
+    return static_cast<int>(raw);
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+bool ParameterReader::getOfType(const std::string& name, XmlRpc::XmlRpcValue::Type type, const char* expected,
+                                XmlRpc::XmlRpcValue* raw)
+{
+  if (!get(name, raw))
+  {
+    return false;
+  }
+  if (raw->getType() != type)
+  {
+    fail(name, std::string("must be ") + expected + ", got " + shown(*raw));
+    return false;
+  }
+  return true;
+}
+
 double ParameterReader::number(const std::string& name, double default_value)
 {
   XmlRpc::XmlRpcValue raw;
@@ -104,26 +157,18 @@ double ParameterReader::number(const std::string& name, double default_value)
   {
     return default_value;
   }
-  double value = 0.0;
-  if (raw.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-  {
-    value = static_cast<double>(raw);
-  }
-  else if (raw.getType() == XmlRpc::XmlRpcValue::TypeInt)
-  {
-    value = static_cast<int>(raw);
-  }
-  else
+  const std::optional<double> value = asNumber(raw);
+  if (!value)
   {
     fail(name, "must be a number, got " + shown(raw));
     return default_value;
   }
-  if (!std::isfinite(value))
+  if (!std::isfinite(*value))
   {
     fail(name, "must be finite");
     return default_value;
   }
-  return value;
+  return *value;
 }
 
 double ParameterReader::positiveNumber(const std::string& name, double default_value)
@@ -137,46 +182,21 @@ double ParameterReader::positiveNumber(const std::string& name, double default_v
 int ParameterReader::integer(const std::string& name, int default_value)
 {
   XmlRpc::XmlRpcValue raw;
-  if (!get(name, &raw))
-  {
-    return default_value;
-  }
-  if (raw.getType() != XmlRpc::XmlRpcValue::TypeInt)
-  {
-    fail(name, "must be an integer, got " + shown(raw));
-    return default_value;
-  }
-  return static_cast<int>(raw);
+  return getOfType(name, XmlRpc::XmlRpcValue::TypeInt, "an integer", &raw) ? static_cast<int>(raw) : default_value;
 }
 
 bool ParameterReader::boolean(const std::string& name, bool default_value)
 {
   XmlRpc::XmlRpcValue raw;
-  if (!get(name, &raw))
-  {
-    return default_value;
-  }
-  if (raw.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
-  {
-    fail(name, "must be true or false, got " + shown(raw));
-    return default_value;
-  }
-  return static_cast<bool>(raw);
+  return getOfType(name, XmlRpc::XmlRpcValue::TypeBoolean, "true or false", &raw) ? static_cast<bool>(raw) :
+                                                                                    default_value;
 }
 
 std::string ParameterReader::text(const std::string& name, const std::string& default_value)
 {
   XmlRpc::XmlRpcValue raw;
-  if (!get(name, &raw))
-  {
-    return default_value;
-  }
-  if (raw.getType() != XmlRpc::XmlRpcValue::TypeString)
-  {
-    fail(name, "must be a string, got " + shown(raw));
-    return default_value;
-  }
-  return static_cast<std::string>(raw);
+  return getOfType(name, XmlRpc::XmlRpcValue::TypeString, "a string", &raw) ? static_cast<std::string>(raw) :
+                                                                              default_value;
 }
 
 std::string ParameterReader::choice(const std::string& name, const std::string& default_value,
@@ -205,20 +225,13 @@ std::vector<double> ParameterReader::numbers(const std::string& name, const std:
   std::vector<double> values(size);
   for (int j = 0; j < raw.size(); ++j)
   {
-    const auto type = raw[j].getType();
-    if (type == XmlRpc::XmlRpcValue::TypeDouble)
-    {
-      values[j] = static_cast<double>(raw[j]);
-    }
-    else if (type == XmlRpc::XmlRpcValue::TypeInt)
-    {
-      values[j] = static_cast<int>(raw[j]);
-    }
-    if ((type != XmlRpc::XmlRpcValue::TypeDouble && type != XmlRpc::XmlRpcValue::TypeInt) || !std::isfinite(values[j]))
+    const std::optional<double> value = asNumber(raw[j]);
+    if (!value || !std::isfinite(*value))
     {
       fail(name, rule + ", got " + shown(raw));
       return default_value;
     }
+    values[j] = *value;
   }
   return values;
 }

@@ -55,6 +55,9 @@ public:
 
 private:
   bool get(const std::string& name, XmlRpc::XmlRpcValue* raw) const;
+  /// True when the parameter is set and of `type`; a set value of another type is recorded as a problem.
+  bool getOfType(const std::string& name, XmlRpc::XmlRpcValue::Type type, const char* expected,
+                 XmlRpc::XmlRpcValue* raw);
 
   ros::NodeHandle pnh_;
   std::ostringstream problems_;
