@@ -28,6 +28,7 @@ add_library(${PROJECT_NAME}_core
   src/core/given_check.cpp
   src/core/model.cpp
   src/core/pipeline.cpp
+  src/core/report.cpp
   src/core/spec.cpp
   src/core/yaml_reader.cpp
 )

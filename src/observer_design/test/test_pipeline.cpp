@@ -1,6 +1,7 @@
 // The design pipeline end to end: the paper's example, the published observers, the scenarios, N-robot chains
 // and infeasible inputs.
 #include <observer_design/pipeline.h>
+#include <observer_design/report.h>
 
 #include "chain_spec.h"
 

@@ -22,6 +22,10 @@ using ComplexVector = Eigen::VectorXcd;
 /// Relative rank tolerance used throughout: sigma <= tol * sigma_max counts as zero.
 constexpr double DEFAULT_RANK_TOLERANCE = 1e-9;
 
+/// Count of singular values (in decreasing order) above relative_tolerance * sigma_max; 0 when there are none
+/// or sigma_max is 0 (or NaN).
+int rankFromSingularValues(const Vector& singular_values, double relative_tolerance = DEFAULT_RANK_TOLERANCE);
+
 /// Numerical rank from a rank-revealing decomposition (SVD or COD), relative tolerance.
 /// Returns -1 for a matrix with NaN or Inf entries.
 int numericalRank(const Matrix& m, double relative_tolerance = DEFAULT_RANK_TOLERANCE);

@@ -2,7 +2,7 @@
 //
 //   DesignOutcome outcome = designFormation(spec);
 //   if (outcome.status == DesignStatus::SUCCESS) write(designToYaml(outcome.design));
-//   std::cerr << fullReport(outcome);
+//   std::cerr << fullReport(outcome);  // report.h
 //
 // A design whose closed loop is not stable is never a success.
 #ifndef OBSERVER_DESIGN_PIPELINE_H
@@ -108,15 +108,6 @@ constexpr double EXACT_SPECTRUM_TOLERANCE = 1e-8;  ///< eig(M_cl) = eig(A+BF) U 
 
 /// Runs the whole design. Never throws for bad numbers; the status and reason say what went wrong.
 DesignOutcome designFormation(const FormationSpec& spec, const DesignOptions& options = DesignOptions());
-
-/// Human report in the spirit of Ceres' Solver::Summary::FullReport.
-std::string fullReport(const DesignOutcome& outcome);
-
-/// One line: status, sizes, closed-loop abscissa, total time.
-std::string briefReport(const DesignOutcome& outcome);
-
-/// Formats a spectrum compactly: conjugate pairs as a +/- bi, repeated values as v (xk).
-std::string formatSpectrum(const ComplexVector& values, int max_items = 24);
 
 }  // namespace observer_design
 

@@ -2,6 +2,7 @@
 
 #include <observer_design/design_file.h>
 #include <observer_design/pipeline.h>
+#include <observer_design/report.h>
 #include <observer_design/spec.h>
 
 #include <exception>

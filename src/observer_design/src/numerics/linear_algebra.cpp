@@ -214,6 +214,28 @@ std::string formatComplexList(const std::vector<std::complex<double>>& values, i
 
 }  // namespace internal
 
+int rankFromSingularValues(const Vector& singular_values, double relative_tolerance)
+{
+  if (singular_values.size() == 0)
+  {
+    return 0;
+  }
+  const double sigma_max = singular_values(0);
+  if (!(sigma_max > 0.0))
+  {
+    return 0;
+  }
+  int rank = 0;
+  for (Eigen::Index k = 0; k < singular_values.size(); ++k)
+  {
+    if (singular_values(k) > relative_tolerance * sigma_max)
+    {
+      ++rank;
+    }
+  }
+  return rank;
+}
+
 int numericalRank(const Matrix& m, double relative_tolerance)
 {
   if (!m.allFinite())
@@ -225,7 +247,7 @@ int numericalRank(const Matrix& m, double relative_tolerance)
     return 0;
   }
   Eigen::BDCSVD<Matrix> svd(m);
-  return internal::rankFromSingularValues(svd.singularValues(), relative_tolerance);
+  return rankFromSingularValues(svd.singularValues(), relative_tolerance);
 }
 
 int controllabilityRank(const Matrix& a, const Matrix& b, double relative_tolerance)
@@ -288,7 +310,7 @@ Matrix pseudoInverse(const Matrix& m, double relative_tolerance)
   }
   Eigen::BDCSVD<Matrix> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Vector& s = svd.singularValues();
-  const int rank = internal::rankFromSingularValues(s, relative_tolerance);
+  const int rank = rankFromSingularValues(s, relative_tolerance);
   const Vector inverse_s = s.head(rank).cwiseInverse();
   return svd.matrixV().leftCols(rank) * inverse_s.asDiagonal() * svd.matrixU().leftCols(rank).transpose();
 }

@@ -22,30 +22,6 @@ inline bool isFinite(const Matrix& m)
   return m.allFinite();
 }
 
-/// Count of singular values above relative_tolerance * sigma_max (0 for an all-zero matrix).
-template <typename Derived>
-int rankFromSingularValues(const Eigen::MatrixBase<Derived>& singular_values, double relative_tolerance)
-{
-  if (singular_values.size() == 0)
-  {
-    return 0;
-  }
-  const double sigma_max = singular_values(0);
-  if (!(sigma_max > 0.0))
-  {
-    return 0;
-  }
-  int rank = 0;
-  for (Eigen::Index k = 0; k < singular_values.size(); ++k)
-  {
-    if (singular_values(k) > relative_tolerance * sigma_max)
-    {
-      ++rank;
-    }
-  }
-  return rank;
-}
-
 /// Orthonormal basis (columns) of the orthogonal complement of range(m): N' m = 0. Absolute threshold on sigma.
 Matrix leftNullSpace(const Matrix& m, double absolute_threshold);
 

@@ -368,7 +368,7 @@ ObserverResult polewiseWithNullBasis(const RobotProblem& problem, const Matrix& 
   else
   {
     Eigen::BDCSVD<Matrix> svd(problem.C, Eigen::ComputeFullV);
-    const int rank = internal::rankFromSingularValues(svd.singularValues(), tolerance);
+    const int rank = rankFromSingularValues(svd.singularValues(), tolerance);
     const Matrix q2 = svd.matrixV().rightCols(n - rank);
     t = wt_a * q2;
     s = w.transpose() * q2;
@@ -587,7 +587,7 @@ ObserverResult synthesizePolewise(const RobotProblem& problem, const std::vector
   else
   {
     Eigen::BDCSVD<Matrix> svd(problem.B_rest, Eigen::ComputeFullU);
-    const int rank = internal::rankFromSingularValues(svd.singularValues(), relative_tolerance);
+    const int rank = rankFromSingularValues(svd.singularValues(), relative_tolerance);
     w = svd.matrixU().rightCols(n - rank);
   }
   return polewiseWithNullBasis(problem, w, w.transpose() * problem.A, extra_poles, relative_tolerance);
@@ -646,7 +646,7 @@ std::vector<ObserverResult> synthesizePolewiseAll(const Matrix& a, const std::ve
   // B_rest is U2 plus the directions l = y' E_J' V1 S1^-1 U1' where y (on robot i's inputs J) satisfies
   // y' V2(J, :) = 0: then l B is supported on J alone, so l B_rest = 0.
   Eigen::BDCSVD<Matrix> svd(b_all, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const int rank_b = internal::rankFromSingularValues(svd.singularValues(), relative_tolerance);
+  const int rank_b = rankFromSingularValues(svd.singularValues(), relative_tolerance);
   const Matrix u1 = svd.matrixU().leftCols(rank_b), u2 = svd.matrixU().rightCols(n - rank_b);
   const Matrix v1_scaled =
       svd.matrixV().leftCols(rank_b) * svd.singularValues().head(rank_b).cwiseInverse().asDiagonal();

@@ -414,7 +414,7 @@ FeedbackResult placePoles(const Matrix& a, const Matrix& b, const ComplexVector&
 
   // Compress the input: B = U1 S1 V1' with rank rho, place on B~ = U1 S1, F = V1 F~ (then B F = B~ F~).
   Eigen::BDCSVD<Matrix> svd(b, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const int rho = internal::rankFromSingularValues(svd.singularValues(), DEFAULT_RANK_TOLERANCE);
+  const int rho = rankFromSingularValues(svd.singularValues(), DEFAULT_RANK_TOLERANCE);
   if (rho == 0)
   {
     result.message = "pole placement: B is zero";
