@@ -121,7 +121,8 @@ TEST_F(DesignFormationCli, HelpDocumentsTheExitCodes)
 {
   const CliResult r = run("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* fragment : {"Exit codes", "invalid spec", "infeasible", "I/O error", "-o -", "--check-observers"})
+  for (const char* fragment :
+       {"Exit codes", "invalid spec", "infeasible", "I/O error", "-o -", "--check-observers", "docs/spec_format.md"})
   {
     EXPECT_NE(r.out.find(fragment), std::string::npos) << fragment;
   }
@@ -165,7 +166,8 @@ TEST_F(DesignFormationCli, MalformedYaml)
 
 TEST_F(DesignFormationCli, MissingKey)
 {
-  expectRejected(with("nominal_speed: 0.25\n", ""), EXIT_INVALID, {"nominal_speed: missing required key"});
+  expectRejected(with("nominal_speed: 0.25\n", ""), EXIT_INVALID,
+                 {"nominal_speed: missing required key", "(see docs/spec_format.md)"});
 }
 
 TEST_F(DesignFormationCli, UnknownKey)

@@ -1,4 +1,4 @@
-// The N-robot chain of observer_math.md section 3: LQR with Q = I, R = I, then an exact observer per robot.
+// The N-robot chain (docs/observer_design.md, the model): LQR with Q = I, R = I, then an exact observer per robot.
 #include "observer_design/numerics.h"
 #include "test_numerics_models.h"
 
@@ -83,7 +83,7 @@ TEST(Chain, SingleRobotCallsMatchTheBatch)
 
 TEST(Chain, LookAheadOneMovesTheZeroAndGivesFirstOrderObservers)
 {
-  // alpha = 0, beta = 1 (N = 5): zeros at -a/beta = -2 and p_i = 1 (observer_math.md 3.2).
+  // alpha = 0, beta = 1 (N = 5): zeros at -a/beta = -2 and p_i = 1 (docs/observer_design.md, poles at -a/beta).
   const Plant plant = chainPlant(5, 2.0, 0.0, 1.0);
   const Matrix f = lqrFeedback(plant);
   const std::vector<ObserverResult> results = synthesizePolewiseAll(plant.A, plant.B, plant.C, f, {});

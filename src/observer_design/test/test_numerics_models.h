@@ -1,5 +1,5 @@
 // Small test models built inline (the production model builder belongs to the design tool):
-// the paper's Section 4 example and the N-robot chain of docs/observer_math.md section 3.1.
+// the paper's Section 4 example and the N-robot chain of docs/observer_design.md (the model).
 #ifndef OBSERVER_DESIGN_TEST_NUMERICS_MODELS_H
 #define OBSERVER_DESIGN_TEST_NUMERICS_MODELS_H
 

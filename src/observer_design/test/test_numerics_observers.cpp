@@ -1,4 +1,4 @@
-// Functional observer synthesis and verification on the paper's two-robot example (observer_math.md 1(b)-(d)).
+// Functional observer synthesis and verification on the paper's two-robot example (docs/observer_design.md).
 #include "observer_design/numerics.h"
 #include "test_numerics_models.h"
 
@@ -47,7 +47,7 @@ TEST(Polewise, PaperObserversAreFirstOrderAtTheInvariantZero)
     EXPECT_LT(result.residuals.residual_20, 1e-12);
     EXPECT_LT(result.residuals.residual_21, 1e-12);
     EXPECT_LT(result.residuals.residual_22, 1e-12);
-    // The observer state is a multiple of h2 - beta theta_j (observer_math.md 1(d)).
+    // The observer state is a multiple of h2 - beta theta_j (docs/observer_design.md, poles at -a/beta).
     const Matrix& l = result.observer.L;
     const int other = 1 - static_cast<int>(i);
     EXPECT_NEAR(l(0, other) / l(0, 3), -0.5, 1e-10);

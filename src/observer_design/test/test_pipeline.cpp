@@ -235,7 +235,8 @@ TEST(Infeasible, ExpectedPolesThatDoNotMatchAreAnError)
 
 namespace
 {
-// The paper's kind of functions (x-differences and a y-sum only) for three robots, observer_math.md 3.2.
+// The paper's kind of functions (x-differences and a y-sum only) for three robots; docs/observer_design.md,
+// approximate design.
 std::string paperLikeThreeRobotSpec(const std::string& observer_method)
 {
   return R"(
@@ -255,7 +256,8 @@ observer: {method: )" +
 
 TEST(Infeasible, PapersFunctionsForThreeRobotsHaveNoExactObserver)
 {
-  // x-differences and a y-sum only (observer_math.md 3.2): rank(C_i B_ri) < rank(B_ri), so no exact observer.
+  // x-differences and a y-sum only (docs/observer_design.md, approximate design): rank(C_i B_ri) < rank(B_ri), so no
+  // exact observer.
   const std::string text = paperLikeThreeRobotSpec("exact");
   const DesignOutcome exact = designFormation(specFromText(text));
   EXPECT_EQ(exact.status, DesignStatus::INFEASIBLE);
@@ -271,7 +273,8 @@ TEST(Infeasible, PapersFunctionsForThreeRobotsHaveNoExactObserver)
 TEST(Fallback, AutoFallsBackToAStableApproximateDesignWhenNoExactOneExists)
 {
   // The same paper-like functions for N = 3 with method auto: robots 1 and 3 have no exact observer, the
-  // Ceres design is approximate but the closed loop is stable (observer_math.md 3.2: max Re -0.908).
+  // Ceres design is approximate but the closed loop is stable (docs/observer_design.md, approximate design: max Re
+  // -0.908).
   const std::string text = paperLikeThreeRobotSpec("auto");
   const DesignOutcome outcome = designFormation(specFromText(text));
   ASSERT_EQ(outcome.status, DesignStatus::SUCCESS) << outcome.reason;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 
 using observer_design::parseSpecFile;
@@ -41,11 +42,21 @@ std::string replaced(const std::string& from, const std::string& to)
   return text;
 }
 
+/// Every parse error points to the format's documentation.
+void expectEveryErrorNamesTheSpecFormatDocument(const SpecParseResult& result)
+{
+  for (const auto& line : result.errors)
+  {
+    EXPECT_NE(line.find("(see docs/spec_format.md)"), std::string::npos) << line;
+  }
+}
+
 /// Expects the spec to be rejected with one message containing every fragment.
 void expectRejected(const std::string& text, const std::vector<std::string>& fragments)
 {
   const SpecParseResult result = parseSpecText(text);
   ASSERT_EQ(result.status, SpecStatus::INVALID) << text;
+  expectEveryErrorNamesTheSpecFormatDocument(result);
   const std::string errors = result.errorText();
   bool found = false;
   for (const auto& line : result.errors)
@@ -239,6 +250,8 @@ observer: {method: given, file: does_not_exist.yaml}
   const auto missing = parseSpecText(text, "/nonexistent_dir");
   EXPECT_EQ(missing.status, SpecStatus::IO_ERROR) << missing.errorText();
   EXPECT_NE(missing.errorText().find("does_not_exist.yaml"), std::string::npos);
+  EXPECT_NE(missing.errorText().find("observer.file"), std::string::npos);
+  expectEveryErrorNamesTheSpecFormatDocument(missing);
 }
 
 TEST(SpecParsing, UnreadableSpecIsAnIoError)
@@ -246,6 +259,26 @@ TEST(SpecParsing, UnreadableSpecIsAnIoError)
   const auto result = parseSpecFile("/nonexistent_dir/spec.yaml");
   EXPECT_EQ(result.status, SpecStatus::IO_ERROR);
   EXPECT_NE(result.errorText().find("cannot open"), std::string::npos);
+  expectEveryErrorNamesTheSpecFormatDocument(result);
+}
+
+TEST(SpecParsing, ErrorsInAGivenObserversFileNameTheirKeyPathAndTheSpecFormatDocument)
+{
+  const auto spec = parseSpecFile(scenario("paper_section4.yaml"));
+  ASSERT_TRUE(spec.ok());
+  const std::string path = testing::TempDir() + "/bad_observers.yaml";
+  std::ofstream(path) << "robot1: {L: [[1.0]], G: [[1.0]], K: [[1.0]], W: [[1.0]]}\nrobot3: {}\n";
+  std::vector<observer_design::GivenObserver> given;
+  std::vector<std::string> errors;
+  bool io_error = false;
+  EXPECT_FALSE(observer_design::parseGivenObserversFile(path, spec.spec, "observers", &given, &errors, &io_error));
+  ASSERT_FALSE(errors.empty());
+  EXPECT_NE(errors.front().find("observers.robot3: unknown key"), std::string::npos) << errors.front();
+  for (const auto& e : errors)
+  {
+    EXPECT_NE(e.find("(see docs/spec_format.md)"), std::string::npos) << e;
+  }
+  std::remove(path.c_str());
 }
 
 int main(int argc, char** argv)

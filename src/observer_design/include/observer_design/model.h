@@ -1,4 +1,4 @@
-// Linear platoon model (DESIGN.md section 4, observer_math.md section 3.1), ROS-free.
+// Linear platoon model (docs/observer_design.md, the model; its spec: docs/spec_format.md), ROS-free.
 //
 // S = [theta_bar_1..N; h] with h = H [xi - p; eta - q; theta_bar]. Linearised about v = a, theta = b in the
 // path frame: xi' = v_bar, eta' = a theta_bar, theta_bar' = omega. Hence

@@ -1,6 +1,6 @@
 // Control numerics for the decentralised functional observer design: ROS-free, Eigen + SLICOT + Ceres.
 //
-// Conventions (docs/observer_math.md): state feedback is u = F x, so the closed loop is A + B F
+// Conventions (docs/observer_design.md): state feedback is u = F x, so the closed loop is A + B F
 // (SLICOT SB01BD's convention; scipy/MATLAB return K for A - B K, F = -K). Robot i's observer is
 //   z_i' = E_i z_i + L_i B_i u_i + G_i y_i,   u_i = K_i z_i + W_i y_i,   y_i = C_i S,
 // exact when (20) G C - L A + E L = 0, (21) L B_ri = 0, (22) F_i = K L + W C.
@@ -138,7 +138,7 @@ struct ObserverResult
   ObserverResiduals residuals;
 };
 
-/// Exact, minimal-order pole-wise synthesis (observer_math.md section 4.2): stable invariant zeros first,
+/// Exact, minimal-order pole-wise synthesis (docs/observer_design.md, minimal order): stable invariant zeros first,
 /// then `extra_poles` (offered besides the zeros). Fails with a reason when no exact observer exists.
 ObserverResult synthesizePolewise(const RobotProblem& problem, const std::vector<std::complex<double>>& extra_poles,
                                   double relative_tolerance = DEFAULT_RANK_TOLERANCE);

@@ -1,7 +1,8 @@
-// Formation spec (input of design_formation, DESIGN.md section 4): data and strict parsing.
+// Formation spec (input of design_formation, docs/spec_format.md): data and strict parsing.
 //
-// Parsing never throws. Every error names the key path, the offending value and the rule it breaks, e.g.
-//   nominal_speed: -0.25 is invalid: must be > 0 (linearisation speed a [m/s])
+// Parsing never throws. Every error names the key path, the offending value and the rule it breaks, and
+// points to the format's documentation, e.g.
+//   nominal_speed: -0.25 is invalid: must be > 0 (linearisation speed a [m/s]) (see docs/spec_format.md)
 // Unknown keys are errors everywhere except under `scenario`, which is copied verbatim into the design.
 #ifndef OBSERVER_DESIGN_SPEC_H
 #define OBSERVER_DESIGN_SPEC_H
@@ -14,6 +15,9 @@
 
 namespace observer_design
 {
+/// The spec format's documentation (in the repository), named by every parse error and by --help.
+constexpr const char* SPEC_FORMAT_DOCUMENT = "docs/spec_format.md";
+
 enum class ControllerMethod
 {
   LQR,
@@ -87,7 +91,7 @@ struct SpecParseResult
 {
   SpecStatus status = SpecStatus::INVALID;
   FormationSpec spec;
-  std::vector<std::string> errors;  ///< one line each, "path: value is invalid: rule"
+  std::vector<std::string> errors;  ///< one line each, "path: value is invalid: rule (see docs/spec_format.md)"
 
   bool ok() const { return status == SpecStatus::OK; }
   /// All errors, one per line.

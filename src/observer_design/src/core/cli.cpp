@@ -17,7 +17,7 @@ std::string designFormationUsage()
   design_formation --help
 
 Designs the global state feedback u = F S and one decentralised functional observer per robot for the
-formation spec SPEC.yaml (DESIGN.md section 4) and writes the design file (docs/design_file.md).
+formation spec SPEC.yaml (docs/spec_format.md) and writes the design file (docs/design_file.md).
 
 Options:
   -o FILE            write the design to FILE (atomically: a temporary file in the same directory, then
@@ -39,7 +39,8 @@ Exit codes:
   1  usage error (bad command line)
   2  invalid spec: malformed YAML, a missing or unknown key, a wrong size, NaN/Inf, a non-spanning tree,
      duplicate robot names, nominal_speed <= 0, a shape with the wrong number of robots, a schedule naming
-     an unknown shape, ... (each message names the key path, the value and the rule)
+     an unknown shape, ... (each message names the key path, the value and the rule, and points to
+     docs/spec_format.md)
   3  infeasible design, with the reason: e.g. beta <= 0 (the observers' invariant zero -a/beta is then
      unstable), an unstable decentralized fixed mode, an uncontrollable plant, expected_poles not matching
      eig(A + B F), no exact observer and the approximate one unstable, given observers giving an unstable loop

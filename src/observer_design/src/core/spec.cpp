@@ -15,6 +15,7 @@ namespace observer_design
 {
 using internal::indexPath;
 using internal::joinPath;
+using internal::seeDocument;
 using internal::YamlReader;
 
 const char* toString(ControllerMethod method)
@@ -109,7 +110,7 @@ bool loadYaml(const std::string& text, const std::string& what, YAML::Node* root
   catch (const YAML::Exception& e)
   {
     errors->push_back(what + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
-                      std::to_string(e.mark.column + 1) + ": " + e.msg);
+                      std::to_string(e.mark.column + 1) + ": " + e.msg + seeDocument(SPEC_FORMAT_DOCUMENT));
     return false;
   }
   return true;
@@ -677,7 +678,7 @@ bool parseGivenObserversNode(const YAML::Node& root, const FormationSpec& spec, 
                              std::vector<GivenObserver>* observers, std::vector<std::string>* errors)
 {
   std::vector<std::string> local_errors;
-  YamlReader reader(&local_errors);
+  YamlReader reader(&local_errors, SPEC_FORMAT_DOCUMENT);
   const int n = spec.stateDimension();
   const int r = 1 + spec.numFunctions();
   std::vector<GivenObserver> result(spec.numRobots());
@@ -739,7 +740,7 @@ bool parseGivenObserversFile(const std::string& path, const FormationSpec& spec,
   std::string error;
   if (!readFile(path, &text, &error))
   {
-    errors->push_back(path_prefix + ": " + error);
+    errors->push_back(path_prefix + ": " + error + seeDocument(SPEC_FORMAT_DOCUMENT));
     *io_error = true;
     return false;
   }
@@ -760,7 +761,7 @@ SpecParseResult parseSpecText(const std::string& yaml_text, const std::string& b
   {
     return result;
   }
-  YamlReader reader(&result.errors);
+  YamlReader reader(&result.errors, SPEC_FORMAT_DOCUMENT);
   if (!reader.checkMap(root, "",
                        {"name", "robots", "nominal_speed", "path_heading", "platoon_functions", "shapes", "controller",
                         "observer", "limits", "scenario"}))
@@ -772,7 +773,7 @@ SpecParseResult parseSpecText(const std::string& yaml_text, const std::string& b
   {
     if (!root[key])
     {
-      reader.missing(key, "see DESIGN.md section 4");
+      reader.missing(key, "every spec has it");
     }
   }
   if (root["name"])
@@ -877,7 +878,7 @@ SpecParseResult parseSpecFile(const std::string& path)
   {
     SpecParseResult result;
     result.status = SpecStatus::IO_ERROR;
-    result.errors.push_back(error);
+    result.errors.push_back(error + seeDocument(SPEC_FORMAT_DOCUMENT));
     return result;
   }
   SpecParseResult result = parseSpecText(text, directoryOf(path));

@@ -74,19 +74,24 @@ std::string indexPath(const std::string& parent, size_t index)
   return parent + "[" + std::to_string(index) + "]";
 }
 
+std::string seeDocument(const std::string& doc)
+{
+  return doc.empty() ? "" : " (see " + doc + ")";
+}
+
 void YamlReader::fail(const std::string& path, const YAML::Node& value, const std::string& rule)
 {
-  errors_->push_back(path + ": " + describeNode(value) + " is invalid: " + rule);
+  add(path + ": " + describeNode(value) + " is invalid: " + rule);
 }
 
 void YamlReader::failPlain(const std::string& path, const std::string& message)
 {
-  errors_->push_back(path + ": " + message);
+  add(path + ": " + message);
 }
 
 void YamlReader::missing(const std::string& path, const std::string& what)
 {
-  errors_->push_back(path + ": missing required key (" + what + ")");
+  add(path + ": missing required key (" + what + ")");
 }
 
 bool YamlReader::checkMap(const YAML::Node& node, const std::string& path, const std::vector<std::string>& allowed)

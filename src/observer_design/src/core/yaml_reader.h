@@ -9,6 +9,7 @@
 #include <complex>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace observer_design
@@ -24,17 +25,23 @@ bool isNonFiniteScalar(const std::string& scalar);
 /// Shortest decimal text that reads back as exactly `value`, always with a '.' or an exponent dot for YAML 1.1.
 std::string formatDouble(double value);
 
+/// " (see DOC)" for a message that points the reader to the document `doc` of the format; "" for no document.
+std::string seeDocument(const std::string& doc);
+
 class YamlReader
 {
 public:
-  explicit YamlReader(std::vector<std::string>* errors) : errors_(errors) {}
+  /// Every message it adds ends with " (see `document`)" unless `document` is empty.
+  explicit YamlReader(std::vector<std::string>* errors, std::string document = "")
+    : errors_(errors), document_(std::move(document))
+  {}
 
   /// "path: value is invalid: rule".
   void fail(const std::string& path, const YAML::Node& value, const std::string& rule);
   /// "path: rule" (for messages with no single offending value).
   void failPlain(const std::string& path, const std::string& message);
   void missing(const std::string& path, const std::string& what);
-  /// A complete message produced elsewhere.
+  /// A complete message produced elsewhere (already pointing to its document), added unchanged.
   void addRaw(const std::string& message) { errors_->push_back(message); }
 
   /// The node must be a map whose keys are all in `allowed` (each once).
@@ -58,7 +65,10 @@ public:
   size_t errorCount() const { return errors_->size(); }
 
 private:
+  void add(const std::string& message) { errors_->push_back(message + seeDocument(document_)); }
+
   std::vector<std::string>* errors_;
+  std::string document_;
 };
 
 std::string joinPath(const std::string& parent, const std::string& key);

@@ -1,4 +1,5 @@
-// Plant plus every robot's observer (docs/observer_math.md section 4.4). With u_i = K_i z_i + W_i C_i x,
+// Plant plus every robot's observer (docs/observer_design.md, closed-loop verification). With u_i = K_i z_i + W_i C_i
+// x,
 //   x'   = (A + sum_i B_i W_i C_i) x + sum_i B_i K_i z_i
 //   z_i' = E_i z_i + L_i B_i u_i + G_i C_i x = (L_i B_i W_i C_i + G_i C_i) x + (E_i + L_i B_i K_i) z_i
 // (robot i's observer sees its own input only, so there are no z_i-z_j couplings).

@@ -1,4 +1,4 @@
-// Approximate observers by bilinear least squares with Ceres (docs/observer_math.md section 4.3), E fixed.
+// Approximate observers by bilinear least squares with Ceres (docs/observer_design.md, approximate design), E fixed.
 // Residuals: w20 vec(G C - L A + E L), w21 vec(L B_rest), w22 vec(F_i - K L - W C), the gauge
 // w_g (||L P_perp||^2 - p) (without it L -> 0, K -> inf fakes small residuals), and a small Tikhonov term on K
 // in the first phase only (a second phase without it and with (20), (21) weighted by ||K|| polishes).

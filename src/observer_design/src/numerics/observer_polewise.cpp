@@ -1,4 +1,4 @@
-// Exact minimal-order functional observers, pole by pole (docs/observer_math.md section 4.2).
+// Exact minimal-order functional observers, pole by pole (docs/observer_design.md: (20)-(22), minimal order).
 //
 // Every row [l, -g] of an exact observer at pole lambda lies in the left null space of the Rosenbrock matrix
 // [[A - lambda I, B_rest], [C, 0]]. With Q2 an orthonormal basis of ker C and W one of the left null space of
