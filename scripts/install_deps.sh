@@ -16,8 +16,8 @@ PACKAGES=(
   libtf2-ros-dev libtf2-geometry-msgs-dev libnodelet-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev
   libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libdiagnostic-msgs-dev libstd-srvs-dev
   libvisualization-msgs-dev librosbag-dev tf2-tools rviz
-  # numerics
-  libeigen3-dev libceres-dev libslicot-dev liblapack-dev libblas-dev gfortran libyaml-cpp-dev
+  # numerics (observer_design links OpenBLAS' single-threaded build by path: src/observer_design/cmake/numerics.cmake)
+  libeigen3-dev libceres-dev libslicot-dev liblapack-dev libblas-dev gfortran libyaml-cpp-dev libopenblas0-serial
   # simulator
   libmrpt-maps-dev libmrpt-kinematics-dev libmrpt-obs-dev libmrpt-poses-dev libmrpt-ros1bridge-dev
   # figures and offscreen rviz captures
@@ -34,6 +34,25 @@ if [ ${#missing[@]} -eq 0 ]; then
 fi
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO=sudo
+
+# Installing OpenBLAS would move the system's libblas.so.3 / liblapack.so.3 alternatives to it for every
+# program; observer_design does not need that (it links OpenBLAS by path), so the other packages keep the
+# BLAS and LAPACK they had.
+BLAS_ALTERNATIVES=(libblas.so.3-x86_64-linux-gnu liblapack.so.3-x86_64-linux-gnu)
+declare -A previous_choice
+for name in "${BLAS_ALTERNATIVES[@]}"; do
+  previous_choice[$name]=$(update-alternatives --query "$name" 2>/dev/null | sed -n 's/^Value: //p')
+done
+
 echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+
+for name in "${BLAS_ALTERNATIVES[@]}"; do
+  before=${previous_choice[$name]}
+  now=$(update-alternatives --query "$name" 2>/dev/null | sed -n 's/^Value: //p')
+  if [ -n "$before" ] && [ "$now" != "$before" ]; then
+    echo "install_deps: keeping $name at $before"
+    $SUDO update-alternatives --quiet --set "$name" "$before"
+  fi
+done

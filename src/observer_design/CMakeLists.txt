@@ -8,8 +8,6 @@ find_package(catkin REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(LAPACK REQUIRED)
-find_package(BLAS REQUIRED)
 find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
 
 catkin_package(

@@ -10,7 +10,15 @@ add_library(${PROJECT_NAME}_numerics
   src/numerics/slicot_routines.cpp
 )
 target_include_directories(${PROJECT_NAME}_numerics PUBLIC include ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(${PROJECT_NAME}_numerics PUBLIC Ceres::ceres ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES} gfortran)
+# BLAS and LAPACK: Debian's single-threaded OpenBLAS, linked by path (whatever the libblas.so.3 alternative
+# points to) and first, so that its symbols come before those of the ATLAS that Ceres' link interface brings.
+# It is faster than ATLAS for the large chains (bench/RESULTS.md); single-threaded because the machines have
+# 2 cores shared by builds and simulations.
+find_library(OPENBLAS_SERIAL_LIBRARY NAMES libopenblas.so.0
+             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-serial NO_DEFAULT_PATH REQUIRED)
+target_link_libraries(${PROJECT_NAME}_numerics PUBLIC ${OPENBLAS_SERIAL_LIBRARY} Ceres::ceres ${SLICOT_LIBRARY} gfortran)
+# The devel space finds it through the build RPATH; the install keeps that directory too.
+set_target_properties(${PROJECT_NAME}_numerics PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
 target_compile_options(${PROJECT_NAME}_numerics PRIVATE -Wall -Wextra -Werror)
 
 if(CATKIN_ENABLE_TESTING)
