@@ -9,7 +9,7 @@ source_workspace
 
 section() { printf '\n==== %s ====\n' "$1"; }
 
-section "observer_design: design time per stage, chains N = 2..100 (single-threaded)"
+section "observer_design: design time per stage and of the whole process, chains N = 2..100 (best of 5)"
 rosrun observer_design design_bench
 
 section "amigobot_sim: real-time factor, N = 1, 10, 50, all sonars at 10 Hz, 100 Hz physics"

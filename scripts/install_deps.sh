@@ -37,11 +37,11 @@ SUDO=""
 
 # Installing OpenBLAS would move the system's libblas.so.3 / liblapack.so.3 alternatives to it for every
 # program; observer_design does not need that (it links OpenBLAS by path), so the other packages keep the
-# BLAS and LAPACK they had.
+# BLAS and LAPACK they had (on a machine that had none yet, apt's choice stands).
 BLAS_ALTERNATIVES=(libblas.so.3-x86_64-linux-gnu liblapack.so.3-x86_64-linux-gnu)
 declare -A previous_choice
 for name in "${BLAS_ALTERNATIVES[@]}"; do
-  previous_choice[$name]=$(update-alternatives --query "$name" 2>/dev/null | sed -n 's/^Value: //p')
+  previous_choice[$name]=$(update-alternatives --query "$name" 2>/dev/null | sed -n 's/^Value: //p' || true)
 done
 
 echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
@@ -50,7 +50,7 @@ $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 
 for name in "${BLAS_ALTERNATIVES[@]}"; do
   before=${previous_choice[$name]}
-  now=$(update-alternatives --query "$name" 2>/dev/null | sed -n 's/^Value: //p')
+  now=$(update-alternatives --query "$name" 2>/dev/null | sed -n 's/^Value: //p' || true)
   if [ -n "$before" ] && [ "$now" != "$before" ]; then
     echo "install_deps: keeping $name at $before"
     $SUDO update-alternatives --quiet --set "$name" "$before"
