@@ -8,8 +8,6 @@ find_package(catkin REQUIRED COMPONENTS formation_design)
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(LAPACK REQUIRED)
-find_package(BLAS REQUIRED)
 find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
 
 catkin_package(
@@ -28,6 +26,7 @@ add_library(${PROJECT_NAME}_core
   src/core/given_check.cpp
   src/core/model.cpp
   src/core/pipeline.cpp
+  src/core/report.cpp
   src/core/spec.cpp
   src/core/yaml_reader.cpp
 )

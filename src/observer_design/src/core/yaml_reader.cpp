@@ -39,31 +39,6 @@ bool isNonFiniteScalar(const std::string& scalar)
   return spellings.count(scalar) > 0;
 }
 
-std::string formatDouble(double value)
-{
-  if (value == 0.0)
-  {
-    return "0";  // also folds -0
-  }
-  char buffer[40];
-  for (int precision = 15; precision <= 17; ++precision)
-  {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value)
-    {
-      break;
-    }
-  }
-  std::string text = buffer;
-  // YAML 1.1 readers (PyYAML) need a '.' in the mantissa of an exponent form to see a float.
-  const size_t e = text.find('e');
-  if (e != std::string::npos && text.find('.') == std::string::npos)
-  {
-    text.insert(e, ".0");
-  }
-  return text;
-}
-
 std::string joinPath(const std::string& parent, const std::string& key)
 {
   return parent.empty() ? key : parent + "." + key;
@@ -74,19 +49,24 @@ std::string indexPath(const std::string& parent, size_t index)
   return parent + "[" + std::to_string(index) + "]";
 }
 
+std::string seeDocument(const std::string& doc)
+{
+  return doc.empty() ? "" : " (see " + doc + ")";
+}
+
 void YamlReader::fail(const std::string& path, const YAML::Node& value, const std::string& rule)
 {
-  errors_->push_back(path + ": " + describeNode(value) + " is invalid: " + rule);
+  add(path + ": " + describeNode(value) + " is invalid: " + rule);
 }
 
 void YamlReader::failPlain(const std::string& path, const std::string& message)
 {
-  errors_->push_back(path + ": " + message);
+  add(path + ": " + message);
 }
 
 void YamlReader::missing(const std::string& path, const std::string& what)
 {
-  errors_->push_back(path + ": missing required key (" + what + ")");
+  add(path + ": missing required key (" + what + ")");
 }
 
 bool YamlReader::checkMap(const YAML::Node& node, const std::string& path, const std::vector<std::string>& allowed)
