@@ -220,7 +220,7 @@ void RobotEmulator::handlePacket(const PacketView& packet, double now)
     return;
   }
   const bool open = state_.session == EmulatorState::OPEN;
-  auto stopMotion = [this] { state_.target_v_mm_s = state_.target_w_deg_s = 0.0; };
+  auto stop_motion = [this] { state_.target_v_mm_s = state_.target_w_deg_s = 0.0; };
   switch (packet.type)
   {
     case SYNC0:
@@ -251,7 +251,7 @@ void RobotEmulator::handlePacket(const PacketView& packet, double now)
         state_.session = EmulatorState::UNSYNCED;
         state_.motors_enabled = false;
         state_.sonar_enabled = false;
-        stopMotion();
+        stop_motion();
         ++state_.sessions_closed;
         log("session closed");
         return;
@@ -291,10 +291,10 @@ void RobotEmulator::handlePacket(const PacketView& packet, double now)
       break;
     }
     case STOP:
-      stopMotion();
+      stop_motion();
       break;
     case ESTOP:
-      stopMotion();
+      stop_motion();
       state_.v_mm_s = state_.w_deg_s = 0.0;
       break;
     case SETA:

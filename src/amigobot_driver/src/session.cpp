@@ -553,7 +553,7 @@ LinkStats Session::stats() const
   s.last_sip_age_s = now - last_sip_s_;
   if (sip_times_.size() >= 2 && now - sip_times_.back() < 1.0)
   {
-    s.sip_rate_hz = (sip_times_.size() - 1) / (sip_times_.back() - sip_times_.front());
+    s.sip_rate_hz = static_cast<double>(sip_times_.size() - 1) / (sip_times_.back() - sip_times_.front());
   }
   return s;
 }

@@ -47,6 +47,8 @@ class FdStream : public ByteStream
 public:
   FdStream(int fd, std::string description);
   ~FdStream() override;
+  FdStream(const FdStream&) = delete;  // owns the descriptor
+  FdStream& operator=(const FdStream&) = delete;
   using ByteStream::write;
   void write(const uint8_t* data, size_t size) override;
   size_t read(uint8_t* buffer, size_t max_size, double timeout_s) override;
@@ -101,6 +103,8 @@ class PtyEndpoint : public FdStream
 public:
   explicit PtyEndpoint(const std::string& link_path);
   ~PtyEndpoint() override;
+  PtyEndpoint(const PtyEndpoint&) = delete;  // owns the slave descriptor and the symlink
+  PtyEndpoint& operator=(const PtyEndpoint&) = delete;
   const std::string& slavePath() const { return slave_path_; }
 
 private:

@@ -338,7 +338,7 @@ void Simulator::step()
       ++robots_[i].collisions;
       ++collision_count_;
     }
-    wall_contacts_[i] = wall_now;
+    wall_contacts_[i] = static_cast<char>(wall_now);
     robots_[i].in_contact = wall_now;
   }
   for (size_t i = 0; i < n; ++i)
@@ -355,7 +355,7 @@ void Simulator::step()
         ++robots_[j].collisions;
         ++collision_count_;
       }
-      robot_contacts_[i][j] = pair_now;
+      robot_contacts_[i][j] = static_cast<char>(pair_now);
       if (pair_now)
       {
         robots_[i].in_contact = true;

@@ -16,11 +16,11 @@ struct BroadcastDecision
 {
   enum class Action
   {
-    use,     ///< step the controller on this broadcast
-    ignore,  ///< nothing new (a duplicate, or older than the last one used): keep the current command
-    stop     ///< stop the robots; `reason` says why
+    USE,     ///< step the controller on this broadcast
+    IGNORE,  ///< nothing new (a duplicate, or older than the last one used): keep the current command
+    STOP     ///< stop the robots; `reason` says why
   };
-  Action action = Action::ignore;
+  Action action = Action::IGNORE;
   std::string reason;  ///< ignore / stop: why, in words stable for the same cause (fit to show once)
   /// use: the first broadcast of a run (after construction or reset()): initialise the observer from it; no jump.
   bool initialise = false;

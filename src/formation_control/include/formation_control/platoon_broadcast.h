@@ -67,12 +67,12 @@ struct CommandOutcome
 {
   enum class Kind
   {
-    applied,    ///< part of this broadcast's event
-    unchanged,  ///< asks for the current shape and heading: not an event
-    rejected    ///< unusable (message says why); the formation is unchanged
+    APPLIED,    ///< part of this broadcast's event
+    UNCHANGED,  ///< asks for the current shape and heading: not an event
+    REJECTED    ///< unusable (message says why); the formation is unchanged
   };
   uint32_t command_id = 0;
-  Kind kind = Kind::applied;
+  Kind kind = Kind::APPLIED;
   std::string message;
 };
 

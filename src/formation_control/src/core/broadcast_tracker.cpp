@@ -13,7 +13,7 @@ BroadcastDecision BroadcastTracker::stop(const std::string& reason)
 {
   running_ = false;
   BroadcastDecision decision;
-  decision.action = BroadcastDecision::Action::stop;
+  decision.action = BroadcastDecision::Action::STOP;
   decision.reason = reason;
   return decision;
 }
@@ -38,7 +38,7 @@ BroadcastDecision BroadcastTracker::offer(const PlatoonBroadcast& broadcast, dou
   BroadcastDecision decision;
   if (!running_)
   {
-    decision.action = BroadcastDecision::Action::use;
+    decision.action = BroadcastDecision::Action::USE;
     decision.initialise = true;
     decision.dt = period_;
     running_ = true;
@@ -65,7 +65,7 @@ BroadcastDecision BroadcastTracker::offer(const PlatoonBroadcast& broadcast, dou
     out << "broadcast rejected: event_id went back from " << last_.event_id << " to " << broadcast.event_id;
     return stop(out.str());
   }
-  decision.action = BroadcastDecision::Action::use;
+  decision.action = BroadcastDecision::Action::USE;
   decision.state_jump = stateJumpBetween(design_, last_, broadcast);
   decision.dt = std::min(since, 2.0 * period_);
   decision.missed = static_cast<uint32_t>(ahead - 1);

@@ -49,7 +49,8 @@ void ZohDiscretisation::compute(const Matrix& e, double step)
     return;
   }
   // exp([[E, I], [0, 0]] dt) = [[exp(E dt), int_0^dt exp(E s) ds], [0, I]]
-  Matrix augmented = Matrix::Zero(2 * p, 2 * p);
+  const Eigen::Index augmented_size = 2 * static_cast<Eigen::Index>(p);
+  Matrix augmented = Matrix::Zero(augmented_size, augmented_size);
   augmented.topLeftCorner(p, p) = e * step;
   augmented.topRightCorner(p, p) = Matrix::Identity(p, p) * step;
   const Matrix exponential = augmented.exp();
@@ -148,8 +149,9 @@ std::vector<ControllerStep> CentralizedController::step(const Vector& s, double 
   std::vector<ControllerStep> result(limiters_.size());
   for (std::size_t i = 0; i < limiters_.size(); ++i)
   {
-    result[i].demand.linear = nominal_speed_ + u(2 * i);
-    result[i].demand.angular = u(2 * i + 1);
+    const auto row = static_cast<Eigen::Index>(2 * i);
+    result[i].demand.linear = nominal_speed_ + u(row);
+    result[i].demand.angular = u(row + 1);
     result[i].applied = limiters_[i].limit(result[i].demand, dt, &result[i].saturated);
   }
   return result;

@@ -181,7 +181,8 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
     outcomes->clear();
   }
   const FormationState start = state_;
-  const PlatoonEvaluation before = evaluatePlatoon(design_.H(), design_.shapeOffsets(state_.shape), state_.segment, poses);
+  const PlatoonEvaluation before =
+      evaluatePlatoon(design_.H(), design_.shapeOffsets(state_.shape), state_.segment, poses);
   int applied = 0;
   while (!pending_.empty())
   {
@@ -195,12 +196,12 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
     if (same_shape && same_heading)
     {
       // e.g. the schedule's first entry names the initial shape
-      outcome.kind = CommandOutcome::Kind::unchanged;
+      outcome.kind = CommandOutcome::Kind::UNCHANGED;
       outcome.message = "changes nothing";
     }
     else if (!applyFormationEvent(design_, event, poses, &state_, &jump, &outcome.message))
     {
-      outcome.kind = CommandOutcome::Kind::rejected;
+      outcome.kind = CommandOutcome::Kind::REJECTED;
     }
     else
     {

@@ -56,7 +56,8 @@ void formationReferencePoint(const Matrix& offsets, const PathSegment& segment, 
   double along = 0.0;
   for (std::size_t j = 0; j < poses.size(); ++j)
   {
-    along += cos_b * (poses[j].x - segment.point_x) + sin_b * (poses[j].y - segment.point_y) - offsets(j, 0);
+    along += cos_b * (poses[j].x - segment.point_x) + sin_b * (poses[j].y - segment.point_y) -
+             offsets(static_cast<Eigen::Index>(j), 0);
   }
   along /= static_cast<double>(poses.size());
   *x = segment.point_x + along * cos_b;

@@ -34,12 +34,12 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 {
   const PlatoonBroadcast broadcast = fromMessage(*msg);
   const BroadcastDecision decision = tracker_->offer(broadcast, ros::Time::now().toSec());
-  if (decision.action == BroadcastDecision::Action::stop)
+  if (decision.action == BroadcastDecision::Action::STOP)
   {
     stop(decision.reason);
     return;
   }
-  if (decision.action == BroadcastDecision::Action::ignore)
+  if (decision.action == BroadcastDecision::Action::IGNORE)
   {
     return;  // nothing new (u = F S needs no jumps: S arrives whole)
   }

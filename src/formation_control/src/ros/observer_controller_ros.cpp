@@ -94,12 +94,12 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   const ros::Time now = ros::Time::now();
   const PlatoonBroadcast broadcast = fromMessage(*msg);
   const BroadcastDecision decision = tracker_->offer(broadcast, now.toSec());
-  if (decision.action == BroadcastDecision::Action::stop)
+  if (decision.action == BroadcastDecision::Action::STOP)
   {
     stop(decision.reason);
     return;
   }
-  if (decision.action == BroadcastDecision::Action::ignore)
+  if (decision.action == BroadcastDecision::Action::IGNORE)
   {
     ROS_DEBUG_STREAM("observer_controller " << robot_ << ": broadcast " << msg->sequence
                                             << " ignored: " << decision.reason);

@@ -162,12 +162,12 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
   msg->header.stamp = now;  // exact, not through seconds
   for (const auto& outcome : outcomes)
   {
-    if (outcome.kind == CommandOutcome::Kind::rejected)
+    if (outcome.kind == CommandOutcome::Kind::REJECTED)
     {
       ROS_ERROR_STREAM("platoon_broadcaster: formation command " << outcome.command_id
                                                                  << " rejected: " << outcome.message);
     }
-    else if (outcome.kind == CommandOutcome::Kind::applied)
+    else if (outcome.kind == CommandOutcome::Kind::APPLIED)
     {
       ROS_INFO_STREAM("platoon_broadcaster: command " << outcome.command_id << " in event " << msg->event_id
                                                       << " at t = " << now.toSec() << " s: " << outcome.message);

@@ -119,8 +119,8 @@ TEST(BroadcastEncoder, MergesTheCommandsOfOnePeriodIntoOneEvent)
   std::vector<CommandOutcome> outcomes;
   const PlatoonBroadcast b = encoder.encode(0.10, poses, &outcomes);
   ASSERT_EQ(outcomes.size(), 2u);
-  EXPECT_EQ(outcomes[0].kind, CommandOutcome::Kind::applied);
-  EXPECT_EQ(outcomes[1].kind, CommandOutcome::Kind::applied);
+  EXPECT_EQ(outcomes[0].kind, CommandOutcome::Kind::APPLIED);
+  EXPECT_EQ(outcomes[1].kind, CommandOutcome::Kind::APPLIED);
   EXPECT_TRUE(b.event);
   EXPECT_EQ(b.event_id, 1u);
   EXPECT_DOUBLE_EQ(b.event_stamp, 0.10);
@@ -156,9 +156,9 @@ TEST(BroadcastEncoder, ReportsRejectedAndNoOpCommandsAndKeepsTheFormation)
   std::vector<CommandOutcome> outcomes;
   const PlatoonBroadcast b = encoder.encode(0.10, poses, &outcomes);
   ASSERT_EQ(outcomes.size(), 2u);
-  EXPECT_EQ(outcomes[0].kind, CommandOutcome::Kind::rejected);
+  EXPECT_EQ(outcomes[0].kind, CommandOutcome::Kind::REJECTED);
   EXPECT_NE(outcomes[0].message.find("no_such_shape"), std::string::npos) << outcomes[0].message;
-  EXPECT_EQ(outcomes[1].kind, CommandOutcome::Kind::unchanged);
+  EXPECT_EQ(outcomes[1].kind, CommandOutcome::Kind::UNCHANGED);
   EXPECT_FALSE(b.event);
   EXPECT_EQ(b.event_id, 0u);
   EXPECT_EQ(b.shape, "paper");
@@ -175,7 +175,7 @@ void expectJumpsExplainS(const Design& design, const std::vector<PlatoonBroadcas
   {
     const PlatoonBroadcast& b = broadcasts[index];
     const BroadcastDecision decision = tracker.offer(b, b.stamp);
-    ASSERT_EQ(decision.action, Action::use) << decision.reason;
+    ASSERT_EQ(decision.action, Action::USE) << decision.reason;
     if (last < 0)
     {
       EXPECT_TRUE(decision.initialise);
@@ -287,7 +287,7 @@ double largestObserverErrorChange(const Design& design, const Scenario& scenario
     }
     const PlatoonBroadcast& b = scenario.broadcasts[k];
     const BroadcastDecision decision = tracker.offer(b, b.stamp);
-    EXPECT_EQ(decision.action, Action::use) << decision.reason;
+    EXPECT_EQ(decision.action, Action::USE) << decision.reason;
     if (!decision.initialise && apply_jumps)
     {
       observer.applyStateJump(decision.state_jump);
@@ -326,13 +326,13 @@ TEST(BroadcastTracker, InitialisesOnTheFirstBroadcastThenStepsByTheStampDifferen
   BroadcastTracker tracker(design, kPeriod, kTimeout);
   PlatoonBroadcast b = validBroadcast(design, 1);
   BroadcastDecision d = tracker.offer(b, b.stamp);
-  ASSERT_EQ(d.action, Action::use);
+  ASSERT_EQ(d.action, Action::USE);
   EXPECT_TRUE(d.initialise);
   EXPECT_DOUBLE_EQ(d.dt, kPeriod);
   b.sequence = 2;
   b.stamp += 0.04;
   d = tracker.offer(b, b.stamp);
-  ASSERT_EQ(d.action, Action::use);
+  ASSERT_EQ(d.action, Action::USE);
   EXPECT_FALSE(d.initialise);
   EXPECT_NEAR(d.dt, 0.04, 1e-12);
   EXPECT_EQ(d.missed, 0u);
@@ -340,7 +340,7 @@ TEST(BroadcastTracker, InitialisesOnTheFirstBroadcastThenStepsByTheStampDifferen
   b.sequence = 5;  // 3 and 4 lost, 0.5 s later: the step is capped at two periods
   b.stamp += 0.25;
   d = tracker.offer(b, b.stamp);
-  ASSERT_EQ(d.action, Action::use);
+  ASSERT_EQ(d.action, Action::USE);
   EXPECT_EQ(d.missed, 2u);
   EXPECT_NEAR(d.dt, 2.0 * kPeriod, 1e-12);
 }
@@ -350,21 +350,21 @@ TEST(BroadcastTracker, IgnoresDuplicatesAndReorderedBroadcasts)
   const Design design = paperDesign();
   BroadcastTracker tracker(design, kPeriod, kTimeout);
   const PlatoonBroadcast b1 = validBroadcast(design, 1), b2 = validBroadcast(design, 2), b3 = validBroadcast(design, 3);
-  ASSERT_EQ(tracker.offer(b2, b2.stamp).action, Action::use);
+  ASSERT_EQ(tracker.offer(b2, b2.stamp).action, Action::USE);
   const BroadcastDecision duplicate = tracker.offer(b2, b2.stamp);
-  EXPECT_EQ(duplicate.action, Action::ignore);
+  EXPECT_EQ(duplicate.action, Action::IGNORE);
   EXPECT_NE(duplicate.reason.find("duplicate"), std::string::npos) << duplicate.reason;
   const BroadcastDecision late = tracker.offer(b1, b2.stamp);
-  EXPECT_EQ(late.action, Action::ignore);
+  EXPECT_EQ(late.action, Action::IGNORE);
   EXPECT_NE(late.reason.find("older"), std::string::npos) << late.reason;
   EXPECT_TRUE(tracker.running());
   const BroadcastDecision next = tracker.offer(b3, b3.stamp);
-  EXPECT_EQ(next.action, Action::use);
+  EXPECT_EQ(next.action, Action::USE);
   EXPECT_NEAR(next.dt, b3.stamp - b2.stamp, 1e-12);
   // A newer sequence number with an older stamp cannot be integrated.
   PlatoonBroadcast odd = validBroadcast(design, 4);
   odd.stamp = b3.stamp - 0.01;
-  EXPECT_EQ(tracker.offer(odd, b3.stamp).action, Action::ignore);
+  EXPECT_EQ(tracker.offer(odd, b3.stamp).action, Action::IGNORE);
 }
 
 TEST(BroadcastTracker, TheSequenceNumberMayWrapPast2To32)
@@ -372,14 +372,14 @@ TEST(BroadcastTracker, TheSequenceNumberMayWrapPast2To32)
   const Design design = paperDesign();
   BroadcastTracker tracker(design, kPeriod, kTimeout);
   PlatoonBroadcast b = validBroadcast(design, std::numeric_limits<uint32_t>::max());
-  ASSERT_EQ(tracker.offer(b, b.stamp).action, Action::use);
+  ASSERT_EQ(tracker.offer(b, b.stamp).action, Action::USE);
   b.sequence = 0;  // max + 1
   b.stamp += kPeriod;
   const BroadcastDecision d = tracker.offer(b, b.stamp);
-  EXPECT_EQ(d.action, Action::use);
+  EXPECT_EQ(d.action, Action::USE);
   EXPECT_EQ(d.missed, 0u);
   b.sequence = std::numeric_limits<uint32_t>::max();
-  EXPECT_EQ(tracker.offer(b, b.stamp + kPeriod).action, Action::ignore);
+  EXPECT_EQ(tracker.offer(b, b.stamp + kPeriod).action, Action::IGNORE);
 }
 
 // Each way a broadcast can fail to fit the paper design (two robots, two functions) and a word its reason names.
@@ -426,19 +426,19 @@ TEST(BroadcastTracker, StopsOnEveryMismatchWithTheDesignAndRestartsOnAValidBroad
   for (const Corruption& corruption : corruptions())
   {
     PlatoonBroadcast good = validBroadcast(design, sequence++);
-    ASSERT_EQ(tracker.offer(good, good.stamp).action, Action::use) << corruption.what;
+    ASSERT_EQ(tracker.offer(good, good.stamp).action, Action::USE) << corruption.what;
     PlatoonBroadcast bad = validBroadcast(design, sequence++);
     corruption.apply(&bad);
     EXPECT_NE(findBroadcastMismatch(design, bad), "") << corruption.what;
     const BroadcastDecision d = tracker.offer(bad, bad.stamp);
-    EXPECT_EQ(d.action, Action::stop) << corruption.what;
+    EXPECT_EQ(d.action, Action::STOP) << corruption.what;
     EXPECT_NE(d.reason.find(corruption.reason_names), std::string::npos) << corruption.what << ": " << d.reason;
     EXPECT_FALSE(tracker.running()) << corruption.what;
     // The same bad broadcast again gives the same words (shown once), and a valid one starts a new run.
     EXPECT_EQ(tracker.offer(bad, bad.stamp).reason, d.reason) << corruption.what;
     PlatoonBroadcast resumed = validBroadcast(design, sequence++);
     const BroadcastDecision r = tracker.offer(resumed, resumed.stamp);
-    EXPECT_EQ(r.action, Action::use) << corruption.what;
+    EXPECT_EQ(r.action, Action::USE) << corruption.what;
     EXPECT_TRUE(r.initialise) << corruption.what;
   }
 }
@@ -460,7 +460,7 @@ TEST(BroadcastTracker, ThreeRobotsWithTwoThetaBarEntriesAreRefused)
   b.sequence = 1;
   BroadcastTracker tracker(design, kPeriod, kTimeout);
   const BroadcastDecision d = tracker.offer(b, 0.0);
-  EXPECT_EQ(d.action, Action::stop);
+  EXPECT_EQ(d.action, Action::STOP);
   EXPECT_NE(d.reason.find("theta_bar has 2 entries, the design has 3 robots"), std::string::npos) << d.reason;
 }
 
@@ -472,20 +472,20 @@ TEST(BroadcastTracker, StopsOnAHaltAStaleBroadcastAndAnEventCounterGoingBack)
   b.halt = true;
   b.halt_reason = "robot2 controller silent";
   BroadcastDecision d = tracker.offer(b, b.stamp);
-  EXPECT_EQ(d.action, Action::stop);
+  EXPECT_EQ(d.action, Action::STOP);
   EXPECT_NE(d.reason.find("robot2 controller silent"), std::string::npos) << d.reason;
   b = validBroadcast(design, 2);
   d = tracker.offer(b, b.stamp + kTimeout + 0.01);
-  EXPECT_EQ(d.action, Action::stop);
+  EXPECT_EQ(d.action, Action::STOP);
   EXPECT_NE(d.reason.find("stale"), std::string::npos) << d.reason;
-  EXPECT_EQ(tracker.offer(b, b.stamp + kTimeout - 0.01).action, Action::use);
+  EXPECT_EQ(tracker.offer(b, b.stamp + kTimeout - 0.01).action, Action::USE);
   b = validBroadcast(design, 3);
   b.event_id = 5;
-  ASSERT_EQ(tracker.offer(b, b.stamp).action, Action::use);
+  ASSERT_EQ(tracker.offer(b, b.stamp).action, Action::USE);
   b = validBroadcast(design, 4);
   b.event_id = 4;
   d = tracker.offer(b, b.stamp);
-  EXPECT_EQ(d.action, Action::stop);
+  EXPECT_EQ(d.action, Action::STOP);
   EXPECT_NE(d.reason.find("event_id went back"), std::string::npos) << d.reason;
 }
 

@@ -116,7 +116,9 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     }
     else
     {
-      return usage_error("more than one spec given (" + spec_path + ", " + arg + ")");
+      std::string message = "more than one spec given (";
+      message.append(spec_path).append(", ").append(arg).append(")");
+      return usage_error(message);
     }
   }
   if (spec_path.empty())

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace observer_design
 {
@@ -72,7 +73,7 @@ int rankWithoutColumns(const Matrix& v, int rank, const std::vector<int>& remove
   Matrix nj(removed.size(), nullity);
   for (size_t t = 0; t < removed.size(); ++t)
   {
-    nj.row(t) = v.row(removed[t]).tail(nullity);
+    nj.row(static_cast<Eigen::Index>(t)) = v.row(removed[t]).tail(nullity);
   }
   const Vector sigma = Eigen::JacobiSVD<Matrix>(nj).singularValues();
   int dependent = 0;
@@ -157,7 +158,7 @@ ComplexVector toComplexVector(const std::vector<std::complex<double>>& values)
   ComplexVector v(values.size());
   for (size_t i = 0; i < values.size(); ++i)
   {
-    v(i) = values[i];
+    v(static_cast<Eigen::Index>(i)) = values[i];
   }
   return v;
 }
@@ -286,8 +287,9 @@ bool designController(const ControllerSpec& c, const PlatoonModel& model, const 
     Matrix rr = Matrix::Zero(out->m, out->m);
     for (int i = 0; i < model.num_robots; ++i)
     {
-      rr(2 * i, 2 * i) = c.r[i][0];
-      rr(2 * i + 1, 2 * i + 1) = c.r[i][1];
+      const auto row = 2 * static_cast<Eigen::Index>(i);
+      rr(row, row) = c.r[i][0];
+      rr(row + 1, row + 1) = c.r[i][1];
     }
     const FeedbackResult lqr = solveLqr(model.A, B, q, rr);
     out->controller_message = lqr.message;
@@ -324,7 +326,7 @@ bool designController(const ControllerSpec& c, const PlatoonModel& model, const 
 /// False (with the reason) unless A + B F is stable and matches the expected poles, if any.
 bool controllerAcceptable(DesignOutcome* out)
 {
-  double controller_abscissa = -INFINITY;
+  double controller_abscissa = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < out->controller_eigenvalues.size(); ++i)
   {
     controller_abscissa = std::max(controller_abscissa, out->controller_eigenvalues(i).real());

@@ -415,11 +415,11 @@ void parseController(YamlReader& reader, const YAML::Node& node, bool sizes_know
       }
       else
       {
-        c.q_diagonal = Vector::Ones(q.size());
+        c.q_diagonal = Vector::Ones(static_cast<Eigen::Index>(q.size()));
         for (size_t i = 0; i < q.size(); ++i)
         {
-          reader.readNumberWith(q[i], indexPath(joinPath(path, "q"), i), &c.q_diagonal(i), non_negative,
-                                "must be >= 0 (state weight)");
+          reader.readNumberWith(q[i], indexPath(joinPath(path, "q"), i), &c.q_diagonal(static_cast<Eigen::Index>(i)),
+                                non_negative, "must be >= 0 (state weight)");
         }
       }
     }

@@ -432,6 +432,7 @@ ObserverResult polewiseWithNullBasis(const RobotProblem& problem, const Matrix& 
             [](const Complex& x, const Complex& y) { return x.real() < y.real(); });
 
   std::vector<Candidate> candidates;
+  candidates.reserve(stable_zeros.size() + extra_poles.size());
   for (const Complex& zero : stable_zeros)
   {
     candidates.push_back(admissibleRows(reduced, zero, true, tolerance));
@@ -493,6 +494,7 @@ ObserverResult polewiseWithNullBasis(const RobotProblem& problem, const Matrix& 
     }
   }
   std::vector<Complex> candidate_poles;
+  candidate_poles.reserve(candidates.size());
   for (const Candidate& candidate : candidates)
   {
     candidate_poles.push_back(candidate.pole);
@@ -505,6 +507,7 @@ ObserverResult polewiseWithNullBasis(const RobotProblem& problem, const Matrix& 
     // Would the unstable zeros have done it? Then they are the reason.
     std::vector<Candidate> with_unstable = candidates;
     std::vector<int> all;
+    all.reserve(with_unstable.size());
     for (int k = 0; k < static_cast<int>(with_unstable.size()); ++k)
     {
       all.push_back(k);

@@ -67,7 +67,7 @@ Matrix fromFortran(const std::vector<double>& data, int leading_dimension, int r
   {
     for (int i = 0; i < rows; ++i)
     {
-      out(i, j) = data[static_cast<size_t>(i + j * leading_dimension)];
+      out(i, j) = data[static_cast<size_t>(i) + static_cast<size_t>(j) * static_cast<size_t>(leading_dimension)];
     }
   }
   return out;
@@ -123,6 +123,8 @@ RiccatiSolution riccatiByPencil(const Matrix& a, const Matrix& b, const Matrix& 
           1, 1, 1, 1, 1);
   if (info != 0)
   {
+    // One message is split over three literals on purpose.
+    // NOLINTBEGIN(bugprone-suspicious-missing-comma)
     static const char* const reasons[] = {"",
                                           "the extended Hamiltonian pencil is singular",
                                           "the QZ algorithm failed",
@@ -132,6 +134,7 @@ RiccatiSolution riccatiByPencil(const Matrix& a, const Matrix& b, const Matrix& 
                                           "probably not stabilisable or (Q, A) has an unobservable mode on the "
                                           "imaginary axis",
                                           "the solution matrix could not be formed (singular U11)"};
+    // NOLINTEND(bugprone-suspicious-missing-comma)
     out.message = "LQR: SLICOT SB02OD failed (INFO = " + std::to_string(info) +
                   "): " + (info > 0 && info <= 6 ? reasons[info] : "illegal argument");
     return out;
