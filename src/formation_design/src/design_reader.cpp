@@ -379,6 +379,16 @@ ScenarioInfo readScenario(const YAML::Node& node, int robot_count)
   {
     scenario.settle_time = number(node["settle_time"], "scenario.settle_time");
   }
+  if (node["world"])
+  {
+    scenario.world = scalarText(node["world"], "scenario.world");
+    if (scenario.world.empty())
+    {
+      fail("scenario.world",
+           "expected a world name (amigobot_sim/config/worlds/<name>.yaml) or a path; "
+           "leave the key out for an empty world");
+    }
+  }
   return scenario;
 }
 
@@ -536,7 +546,8 @@ void readHeader(const YAML::Node& root, Design* d)
     f.alpha = number(required(pf, "platoon_functions", "alpha"), "platoon_functions.alpha");
     f.beta = number(required(pf, "platoon_functions", "beta"), "platoon_functions.beta");
   }
-  f.H = matrix(required(pf, "platoon_functions", "H"), "platoon_functions.H", -1, 3 * static_cast<Eigen::Index>(robot_count));
+  f.H = matrix(required(pf, "platoon_functions", "H"), "platoon_functions.H", -1,
+               3 * static_cast<Eigen::Index>(robot_count));
   if (f.H.rows() == 0)
   {
     fail("platoon_functions.H", "needs at least one function");

@@ -160,8 +160,9 @@ TEST(DesignFile, RoundTripIsExact)
   EXPECT_EQ(*back.scenario.schedule[1].shape, "line");
   EXPECT_EQ(*back.scenario.schedule[1].heading, 0.5);
   EXPECT_EQ(back.scenario.settle_time, 20.0);
-  // Keys the runtime does not know survive in the verbatim block.
-  EXPECT_NE(back.scenario_yaml.find("room_8x6"), std::string::npos);
+  EXPECT_EQ(back.scenario.world, "room_8x6");
+  // The block itself is kept verbatim.
+  EXPECT_NE(back.scenario_yaml.find("world: room_8x6"), std::string::npos);
   // Writing what was read gives the same text.
   EXPECT_EQ(writeDesign(back), text);
 }
@@ -265,6 +266,7 @@ TEST(FormationBasics, ReadsASpecWithDefaultsAndADesignAlike)
   ASSERT_EQ(basics.scenario.initial_poses.size(), 2u);
   EXPECT_EQ(basics.scenario.initial_poses[1].theta, 0.5);
   EXPECT_EQ(basics.scenario.duration, 60.0);
+  EXPECT_EQ(basics.scenario.world, "");  // absent: an empty world
 
   const FormationBasics from_design = parseFormationBasics(writeDesign(threeRobotDesign()));
   EXPECT_EQ(from_design.robots.size(), 3u);
@@ -274,6 +276,25 @@ TEST(FormationBasics, ReadsASpecWithDefaultsAndADesignAlike)
   EXPECT_THROW(parseFormationBasics("robots: [a, b]\nlimits: {max_speed: 1}\n"), DesignFileError);
   EXPECT_THROW(parseFormationBasics("robots: [a, b]\nscenario: {initial_poses: [[0, 0, 0]]}\n"), DesignFileError);
   EXPECT_THROW(parseFormationBasics("name: x\n"), DesignFileError);
+}
+
+TEST(FormationBasics, ReadsTheScenarioWorld)
+{
+  const std::string spec = "robots: [a]\nscenario:\n  initial_poses: [[0, 0, 0]]\n  world: ";
+  EXPECT_EQ(parseFormationBasics(spec + "room_8x6_pillar\n").scenario.world, "room_8x6_pillar");
+  EXPECT_EQ(parseFormationBasics(spec + "../maps/lab.yaml\n").scenario.world, "../maps/lab.yaml");
+  for (const char* bad : {"\"\"\n", "[room_8x6]\n", "{name: room_8x6}\n"})
+  {
+    try
+    {
+      parseFormationBasics(spec + bad);
+      ADD_FAILURE() << "accepted world: " << bad;
+    }
+    catch (const DesignFileError& e)
+    {
+      EXPECT_NE(std::string(e.what()).find("'scenario.world'"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(AtomicFile, WholeOrNothing)

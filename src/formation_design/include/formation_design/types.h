@@ -70,6 +70,9 @@ struct ScenarioInfo
   std::vector<ScheduleEntry> schedule;
   double duration = 0.0;     ///< [s]
   double settle_time = 0.0;  ///< [s]
+  /// `scenario.world` as written ("" when absent: an empty world): a world name in amigobot_sim's
+  /// config/worlds/ or a path; amigobot_sim resolves it (amigobot_sim/scenario.h, resolveWorldPath).
+  std::string world;
 };
 
 /// Robot i's functional observer z' = E z + L B_i u + G y, u = K z + W y (order 0: E, L, G, K empty).
