@@ -1,6 +1,7 @@
 <!-- A formation in simulation: designs the spec (or takes a design file), starts amigobot_sim with the spec's
-     robots, initial poses and limits, the platoon broadcaster, one observer controller per robot (or the
-     centralised baseline), the formation sequencer, and optionally rviz and a bag. Everything on sim time.
+     robots, initial poses, limits and world (scenario.world; world:= overrides it), the platoon broadcaster, one
+     observer controller per robot (or the centralised baseline), the formation sequencer, and optionally rviz and
+     a bag. Everything on sim time.
        roslaunch launch/sim_formation.launch scenario:=wedge3 mode:=decentralized rviz:=true
        roslaunch launch/sim_formation.launch spec:=/path/to/spec.yaml design:=/path/to/design.yaml -->
 <launch>
@@ -15,6 +16,8 @@
   <arg name="rate_factor" default="1.0" doc="simulator speed: 1 real time, k times, 0 flat out"/>
   <arg name="odometry_noise" default="false"/>
   <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar"/>
+  <arg name="world" default="" doc="world file overriding the spec's scenario.world; empty: the spec's world (none:
+       an empty plane)"/>
   <arg name="seed" default="1"/>
   <arg name="rate" default="20.0" doc="broadcast and controller rate [Hz]"/>
   <arg name="timeout" default="0.3" doc="input age at which a robot stops [s]"/>
@@ -81,6 +84,7 @@
     <arg name="odometry_noise" value="$(arg odometry_noise)"/>
     <arg name="sonar_rate" value="$(arg sonar_rate)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="world" value="$(arg world)"/>
   </include>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">

@@ -14,6 +14,7 @@ find_package(catkin REQUIRED COMPONENTS
   pluginlib
   roscpp
   rosgraph_msgs
+  roslib
   sensor_msgs
   std_msgs
   std_srvs
@@ -42,6 +43,7 @@ catkin_package(
     pluginlib
     roscpp
     rosgraph_msgs
+    roslib
     sensor_msgs
     std_msgs
     std_srvs
@@ -112,7 +114,8 @@ if(CATKIN_ENABLE_TESTING)
   )
   target_link_libraries(test_sim_core ${PROJECT_NAME}_core mrpt::kinematics)
   target_compile_options(test_sim_core PRIVATE ${OWN_WARNINGS})
-  target_compile_definitions(test_sim_core PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  target_compile_definitions(test_sim_core PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
+                                                   WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config/worlds")
 
   find_package(rostest REQUIRED)
   add_rostest_gtest(test_sim_ros test/sim_ros.test test/test_sim_ros.cpp test/test_main_ros.cpp)
@@ -124,7 +127,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sim_lockstep ${catkin_LIBRARIES})
   add_dependencies(test_sim_lockstep ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   target_compile_options(test_sim_lockstep PRIVATE ${OWN_WARNINGS})
-  target_compile_definitions(test_sim_lockstep PRIVATE SIM_NODE_PATH="$<TARGET_FILE:${PROJECT_NAME}_node>")
+  target_compile_definitions(test_sim_lockstep PRIVATE SIM_NODE_PATH="$<TARGET_FILE:${PROJECT_NAME}_node>"
+                                                       TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
 
   add_rostest_gtest(test_sim_start_paused test/sim_start_paused.test test/test_sim_start_paused.cpp
                     test/test_main_ros.cpp)

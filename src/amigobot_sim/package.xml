@@ -23,6 +23,7 @@
   <depend>pluginlib</depend>
   <depend>rosgraph_msgs</depend>
   <depend>roscpp</depend>
+  <depend>roslib</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>

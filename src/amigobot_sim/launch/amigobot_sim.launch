@@ -1,9 +1,10 @@
 <!-- N simulated AmigoBots from a formation spec. Owns /clock, so it sets /use_sim_time for everyone.
      Example: roslaunch amigobot_sim amigobot_sim.launch scenario:=$(find amigobot_sim)/../../scenarios/wedge3.yaml rate_factor:=10 -->
 <launch>
-  <arg name="scenario" doc="path of a formation spec (robots, limits, scenario.initial_poses)"/>
+  <arg name="scenario" doc="path of a formation spec (robots, limits, scenario.initial_poses, scenario.world)"/>
   <arg name="rate_factor" default="1.0" doc="1 = real time, 10 = ten times faster, 0 = as fast as possible"/>
-  <arg name="world" default="" doc="world file: map_server YAML or walls/boxes YAML; empty = no obstacles"/>
+  <arg name="world" default="" doc="world file (map_server YAML or walls/boxes YAML) overriding the spec's
+       scenario.world; empty = the spec's world, or no obstacles when it names none"/>
   <arg name="lockstep" default="false" doc="advance only through the ~step service"/>
   <arg name="odometry_noise" default="true"/>
   <arg name="seed" default="1"/>

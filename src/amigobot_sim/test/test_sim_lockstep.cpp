@@ -182,6 +182,12 @@ TEST(SimLockstep, BadParametersAreRefusedWithTheParameterNamed)
   EXPECT_EQ(result.first, 1) << result.second;
   EXPECT_NE(result.second.find("linear_variance_per_metre"), std::string::npos) << result.second;
 
+  // An unknown scenario.world: refused, naming the key and the directory searched.
+  result = runNode("__name:=bad_sim_world _scenario:=" TEST_DATA_DIR "/unknown_world_spec.yaml");
+  EXPECT_EQ(result.first, 1) << result.second;
+  EXPECT_NE(result.second.find("'scenario.world': unknown world 'room_9x9'"), std::string::npos) << result.second;
+  EXPECT_NE(result.second.find("amigobot_sim/config/worlds"), std::string::npos) << result.second;
+
   result = runNode("__name:=bad_sim_none");
   EXPECT_EQ(result.first, 1) << result.second;
   EXPECT_NE(result.second.find("robots"), std::string::npos) << result.second;

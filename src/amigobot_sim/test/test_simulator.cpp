@@ -6,6 +6,7 @@
 
 #include "amigobot_sim/scenario.h"
 #include "amigobot_sim/simulator.h"
+#include "amigobot_sim/world.h"
 
 using namespace amigobot_sim;
 
@@ -305,6 +306,54 @@ TEST(Scenario, ReadsRobotsPosesAndLimitsFromASpec)
   EXPECT_DOUBLE_EQ(s.limits.max_linear_speed, 0.75);
   EXPECT_DOUBLE_EQ(s.limits.max_angular_speed, 1.5);
   EXPECT_DOUBLE_EQ(s.limits.max_linear_acceleration, 0.3);  // default kept
+}
+
+TEST(Scenario, ReadsTheWorldAsWritten)
+{
+  EXPECT_EQ(loadScenarioFile(TEST_DATA_DIR "/room_spec.yaml").world, "room_8x6");
+  EXPECT_EQ(loadScenarioFile(TEST_DATA_DIR "/two_robots.yaml").world, "");  // absent: an empty world
+}
+
+TEST(Scenario, WorldNamesResolveToThePackageWorldsAndPathsToTheSpecDirectory)
+{
+  const std::string worlds = "/pkg/config/worlds";
+  const std::string spec = "/home/me/specs/lab.yaml";
+  EXPECT_EQ(resolveWorldPath("room_8x6", worlds, spec), "/pkg/config/worlds/room_8x6.yaml");
+  EXPECT_EQ(resolveWorldPath("room_8x6_pillar", worlds, spec), "/pkg/config/worlds/room_8x6_pillar.yaml");
+  // With a '/' or a .yaml ending it is a path: absolute as is, relative to the spec's directory.
+  EXPECT_EQ(resolveWorldPath("/maps/lab.yaml", worlds, spec), "/maps/lab.yaml");
+  EXPECT_EQ(resolveWorldPath("lab.yaml", worlds, spec), "/home/me/specs/lab.yaml");
+  EXPECT_EQ(resolveWorldPath("../maps/lab", worlds, spec), "/home/me/specs/../maps/lab");
+  EXPECT_EQ(resolveWorldPath("lab.yaml", worlds, "lab_spec.yaml"), "./lab.yaml");  // spec in the working directory
+}
+
+TEST(Scenario, EveryShippedRoomIsFoundAndAnUnknownWorldNamesTheKeyAndTheDirectory)
+{
+  for (const char* name : {"arena16", "room_8x6", "room_8x6_pillar"})
+  {
+    const std::string path = locateScenarioWorld(name, WORLDS_DIR, TEST_DATA_DIR "/room_spec.yaml");
+    EXPECT_EQ(path, std::string(WORLDS_DIR "/") + name + ".yaml");
+    EXPECT_FALSE(loadWorldFile(path).empty()) << name;
+  }
+  EXPECT_EQ(locateScenarioWorld("arena_world.yaml", WORLDS_DIR, TEST_DATA_DIR "/room_spec.yaml"),
+            TEST_DATA_DIR "/arena_world.yaml");
+  auto message = [](const std::string& world) {
+    try
+    {
+      locateScenarioWorld(world, WORLDS_DIR, TEST_DATA_DIR "/room_spec.yaml");
+    }
+    catch (const std::runtime_error& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string unknown = message("room_9x9");
+  EXPECT_NE(unknown.find("'scenario.world'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("room_9x9"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find(WORLDS_DIR), std::string::npos) << unknown;
+  const std::string missing_path = message("maps/none.yaml");
+  EXPECT_NE(missing_path.find(TEST_DATA_DIR "/maps/none.yaml"), std::string::npos) << missing_path;
 }
 
 TEST(Scenario, BadSpecsNameTheKey)

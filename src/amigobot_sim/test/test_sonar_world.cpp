@@ -287,3 +287,62 @@ TEST(Sonar, DiscInConeMatchesDenseRaySampling)
     }
   }
 }
+
+TEST(RoomWorld, EachTransducerReadsTheWallsOfRoom8x6)
+{
+  // config/worlds/room_8x6.yaml: inner wall faces at x = +-4 m and y = +-3 m. Each transducer is turned to face
+  // the east wall, then the south wall, squarely at distance d (the cone's other rays reach no other wall first).
+  auto room = std::make_shared<World>(loadWorldFile(WORLDS_DIR "/room_8x6.yaml"));
+  const auto transducers = amigobotSonarPoses();
+  for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
+  {
+    for (double d : {0.2, 1.0, 2.345, 3.5})
+    {
+      const double east = -transducers[k].theta;  // world heading of transducer k becomes 0
+      const Pose2D east_mount = compose({0, 0, east}, transducers[k]);
+      Simulator facing_east(quietConfig(), {{"r", {4.0 - d - east_mount.x, 0.3 - east_mount.y, east}}}, room);
+      EXPECT_NEAR(firstReadings(facing_east, 0)[k], d, 0.01) << "transducer " << k << ", east wall at " << d;
+
+      const double south = -M_PI / 2 - transducers[k].theta;
+      const Pose2D south_mount = compose({0, 0, south}, transducers[k]);
+      Simulator facing_south(quietConfig(), {{"r", {-0.4 - south_mount.x, -3.0 + d - south_mount.y, south}}}, room);
+      EXPECT_NEAR(firstReadings(facing_south, 0)[k], d, 0.01) << "transducer " << k << ", south wall at " << d;
+    }
+  }
+}
+
+TEST(RoomWorld, ThePillarOfRoom8x6PillarIsSeenFromTheTrack)
+{
+  // A 0.4 m x 0.4 m pillar at the centre; from the track's west side (x = -2.5) a front sonar sees its west face
+  // at x = -0.2; in room_8x6 the east wall, 6.5 m away, is beyond the 5 m range.
+  auto pillar_room = std::make_shared<World>(loadWorldFile(WORLDS_DIR "/room_8x6_pillar.yaml"));
+  auto room = std::make_shared<World>(loadWorldFile(WORLDS_DIR "/room_8x6.yaml"));
+  const int front = 3;  // at -15 deg on the robot; the robot is turned so that it faces +x
+  const Pose2D transducer = amigobotSonarPoses()[front];
+  const double heading = -transducer.theta;
+  const Pose2D mount = compose({0, 0, heading}, transducer);
+  const Pose2D robot{-2.5 - mount.x, 0.0 - mount.y, heading};
+  Simulator with_pillar(quietConfig(), {{"r", robot}}, pillar_room);
+  EXPECT_NEAR(firstReadings(with_pillar, 0)[front], 2.3, 0.01);
+  Simulator without(quietConfig(), {{"r", robot}}, room);
+  EXPECT_EQ(firstReadings(without, 0)[front], INF);
+}
+
+TEST(RoomWorld, ARobotDrivenAtTheWallOfRoom8x6CollidesOnce)
+{
+  auto room = std::make_shared<World>(loadWorldFile(WORLDS_DIR "/room_8x6.yaml"));
+  SimulatorConfig config = quietConfig();
+  config.sonar.rate = 0.0;
+  Simulator sim(config, {{"r", {2.0, 1.0, 0.0}}}, room);
+  for (int k = 0; k < 1000; ++k)  // 10 s at 0.5 m/s: far more than the 1.82 m to the east wall
+  {
+    sim.setCommand(0, 0.5, 0.0);
+    sim.step();
+  }
+  const double front = sim.state(0).ground_truth.x + AMIGOBOT_RADIUS;
+  EXPECT_LE(front, 4.0);
+  EXPECT_GT(front, 4.0 - 0.011);  // stopped within one step's travel (plus a cell) of the face
+  EXPECT_EQ(sim.collisionCount(), 1u);
+  EXPECT_EQ(sim.state(0).collisions, 1u);
+  EXPECT_DOUBLE_EQ(sim.state(0).v, 0.0);
+}

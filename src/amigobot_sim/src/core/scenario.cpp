@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <fstream>
 #include <set>
 #include <stdexcept>
 
@@ -85,7 +86,56 @@ Scenario loadScenarioFile(const std::string& path, const MotionLimits& defaults)
   {
     throw std::runtime_error(where + e.what());
   }
+  scenario.world = basics.scenario.world;
   return scenario;
+}
+
+namespace
+{
+bool isBareWorldName(const std::string& world)
+{
+  const std::string extension = ".yaml";
+  const bool has_extension = world.size() >= extension.size() &&
+                             world.compare(world.size() - extension.size(), extension.size(), extension) == 0;
+  return world.find('/') == std::string::npos && !has_extension;
+}
+}  // namespace
+
+std::string resolveWorldPath(const std::string& world, const std::string& worlds_directory,
+                             const std::string& spec_path)
+{
+  if (isBareWorldName(world))
+  {
+    return worlds_directory + "/" + world + ".yaml";
+  }
+  if (world[0] == '/')
+  {
+    return world;
+  }
+  const auto slash = spec_path.find_last_of('/');
+  const std::string spec_directory = slash == std::string::npos ? std::string(".") : spec_path.substr(0, slash);
+  return spec_directory + "/" + world;
+}
+
+std::string locateScenarioWorld(const std::string& world, const std::string& worlds_directory,
+                                const std::string& spec_path)
+{
+  if (world.empty())
+  {
+    throw std::runtime_error("'scenario.world' is empty: name a world or leave the key out (docs/spec_format.md)");
+  }
+  std::string path = resolveWorldPath(world, worlds_directory, spec_path);  // not const: returned by move
+  if (std::ifstream(path).good())
+  {
+    return path;
+  }
+  if (isBareWorldName(world))
+  {
+    throw std::runtime_error("'scenario.world': unknown world '" + world + "' (no " + world + ".yaml in " +
+                             worlds_directory + ")");
+  }
+  throw std::runtime_error("'scenario.world': world file '" + path + "' (from '" + world +
+                           "'; a relative path is relative to the spec's directory) does not exist");
 }
 
 }  // namespace amigobot_sim

@@ -8,6 +8,7 @@
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/network.h>
+#include <ros/package.h>
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/UInt32.h>
 #include <xmlrpcpp/XmlRpcClient.h>
@@ -354,6 +355,7 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
   ParamReader params(pnh_);
   SimulatorConfig& config = options.simulator;
   std::string scenario_file;
+  std::string scenario_world;  // the spec's scenario.world, as written
   params.text("scenario", scenario_file);
   const bool has_robots = pnh_.hasParam("robots") || pnh_.hasParam("initial_poses");
   if (!scenario_file.empty())
@@ -369,6 +371,7 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
       const Scenario scenario = loadScenarioFile(scenario_file, config.limits);
       options.robots = scenario.robots;
       config.limits = scenario.limits;
+      scenario_world = scenario.world;
     }
     catch (const std::exception& e)
     {
@@ -461,6 +464,26 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
   params.boolean("lockstep", options.lockstep);
   params.boolean("motors_enabled", config.motors_enabled);
   params.text("world", options.world_file);
+  // An explicit (non-empty) ~world overrides the spec's scenario.world.
+  if (options.world_file.empty() && !scenario_world.empty())
+  {
+    const std::string package = ros::package::getPath("amigobot_sim");
+    if (package.empty())
+    {
+      error = "parameter " + params.resolve("scenario") + ": 'scenario.world' is '" + scenario_world +
+              "' but the package amigobot_sim (its config/worlds/) is not on ROS_PACKAGE_PATH";
+      return false;
+    }
+    try
+    {
+      options.world_file = locateScenarioWorld(scenario_world, package + "/config/worlds", scenario_file);
+    }
+    catch (const std::exception& e)
+    {
+      error = "parameter " + params.resolve("scenario") + ": scenario file '" + scenario_file + "': " + e.what();
+      return false;
+    }
+  }
   params.text("map_frame", options.map_frame);
   // Type errors first, then the range rules of the core (a parameter with a type error keeps its default there,
   // so it is reported once).
