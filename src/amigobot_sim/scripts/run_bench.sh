@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs amigobot_sim_bench against a private ROS master on a free port (started and stopped here).
-# Usage: run_bench.sh [bench args...]; default world: the package's 16 m arena.
+# Usage: run_bench.sh [bench args...]. Without --world: two runs, the package's 16 m arena (arena layout) and the
+# 8 m x 6 m room room_8x6 (room layout: a 0.6 m grid that fits 50 robots), same other arguments.
 set -euo pipefail
 export PATH=/usr/bin:$PATH
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -15,8 +16,10 @@ rosmaster --core -p "$port" >/dev/null 2>&1 &
 master=$!
 trap 'kill $master 2>/dev/null || true; wait $master 2>/dev/null || true' EXIT
 sleep 1.5
-args=("$@")
-if ! printf '%s\n' "${args[@]:-}" | grep -q -- '--world'; then
-  args+=(--world "$here/config/worlds/arena16.yaml")
+if printf '%s\n' "$@" | grep -q -- '--world'; then
+  "$bench" "$@"
+else
+  "$bench" "$@" --world "$here/config/worlds/arena16.yaml" --layout arena
+  echo
+  "$bench" "$@" --world "$here/config/worlds/room_8x6.yaml" --layout room
 fi
-"$bench" "${args[@]}"

@@ -1,7 +1,8 @@
 // Benchmark (prints, never fails on time): real-time factor of the simulator for N robots with all sonars, split
 // into core physics, core sonar and ROS message building/publishing. Needs a ROS master (scripts/run_bench.sh
-// starts one). Usage: amigobot_sim_bench [--world FILE] [--seconds SIM_SECONDS] [--robots 1,10,50]
-// [--subscribe true]
+// starts one). Usage: amigobot_sim_bench [--world FILE] [--layout arena|room] [--seconds SIM_SECONDS]
+// [--robots 1,10,50] [--subscribe true]
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,19 +26,43 @@ using amigobot_sim::RobotSpec;
 
 constexpr double STEP = 0.01;        // 100 Hz physics
 constexpr double SONAR_RATE = 10.0;  // Hz per transducer
-constexpr double SPEED = 0.3;        // m/s, on circles of 0.5 m radius: they never meet at 1.5 m spacing
-constexpr double TURN = 0.6;         // rad/s
+// Every robot drives the same left circle of 0.5 m radius from heading 0, in step: each is a translated copy of
+// the others, so they never meet while the grid spacing exceeds a robot's diameter (0.36 m).
+constexpr double SPEED = 0.3;  // m/s
+constexpr double TURN = 0.6;   // rad/s
 constexpr int REPEATS = 3;
 
-std::vector<RobotSpec> layout(int count)
+enum class Layout
+{
+  ARENA,  ///< a square grid, 1.5 m spacing, from (-5.25, -5.25): inside arena16's +-8 m walls
+  ROOM,   ///< rows of up to 10, 0.6 m spacing, centred: inside room_8x6's +-4 m x +-3 m walls
+};
+
+std::vector<RobotSpec> layout(int count, Layout kind)
 {
   std::vector<RobotSpec> robots;
-  const int columns = static_cast<int>(std::ceil(std::sqrt(count)));
+  if (kind == Layout::ARENA)
+  {
+    const int columns = static_cast<int>(std::ceil(std::sqrt(count)));
+    for (int i = 0; i < count; ++i)
+    {
+      const double x = -5.25 + 1.5 * (i % columns);
+      const double y = -5.25 + 1.5 * (i / columns);
+      robots.push_back({"r" + std::to_string(i), {x, y, 0.0}});
+    }
+    return robots;
+  }
+  // 10 columns span +-2.7 m and 5 rows -1.7..0.7 m; with the circles (+-0.5 m in x, 0..1 m in y from the start)
+  // and the robot radius every path stays >= 0.4 m inside the walls.
+  constexpr double spacing = 0.6;  // m
+  constexpr int max_columns = 10;
+  const int columns = std::min(count, max_columns);
+  const int rows = (count + columns - 1) / columns;
   for (int i = 0; i < count; ++i)
   {
-    const double x = -5.25 + 1.5 * (i % columns);
-    const double y = -5.25 + 1.5 * (i / columns);
-    robots.push_back({"r" + std::to_string(i), {x, y, 0.0}});  // same circles, 1.5 m apart
+    const double x = spacing * ((i % columns) - 0.5 * (columns - 1));
+    const double y = spacing * ((i / columns) - 0.5 * (rows - 1)) - 0.5;  // circle centres 0.5 m above the starts
+    robots.push_back({"r" + std::to_string(i), {x, y, 0.0}});
   }
   return robots;
 }
@@ -48,13 +73,13 @@ double seconds(std::chrono::steady_clock::time_point since)
 }
 
 // Core alone: returns the wall time of sim_seconds of simulation.
-double runCore(int count, double sim_seconds, double sonar_rate,
+double runCore(int count, Layout kind, double sim_seconds, double sonar_rate,
                const std::shared_ptr<const amigobot_sim::World>& world)
 {
   amigobot_sim::SimulatorConfig config;
   config.step = STEP;
   config.sonar.rate = sonar_rate;
-  amigobot_sim::Simulator sim(config, layout(count), world);
+  amigobot_sim::Simulator sim(config, layout(count, kind), world);
   const auto start = std::chrono::steady_clock::now();
   const auto steps = static_cast<uint64_t>(std::llround(sim_seconds / STEP));
   for (uint64_t k = 0; k < steps; ++k)
@@ -80,6 +105,7 @@ int main(int argc, char** argv)
   double sim_seconds = 20.0;
   std::vector<int> counts{1, 10, 50};
   bool subscribe = false;  // --subscribe true: in-process subscribers to every odom, ground_truth and /tf
+  Layout kind = Layout::ARENA;
   for (int i = 1; i + 1 < argc; i += 2)
   {
     const std::string flag = argv[i];
@@ -90,6 +116,16 @@ int main(int argc, char** argv)
     else if (flag == "--seconds")
     {
       sim_seconds = std::stod(argv[i + 1]);
+    }
+    else if (flag == "--layout")
+    {
+      const std::string value = argv[i + 1];
+      if (value != "arena" && value != "room")
+      {
+        std::fprintf(stderr, "--layout must be arena or room, not '%s'\n", value.c_str());
+        return 2;
+      }
+      kind = value == "room" ? Layout::ROOM : Layout::ARENA;
     }
     else if (flag == "--subscribe")
     {
@@ -110,9 +146,10 @@ int main(int argc, char** argv)
                                     std::make_shared<amigobot_sim::World>(amigobot_sim::loadWorldFile(world_file));
   std::printf(
       "amigobot_sim benchmark%s: %.0f s simulated per case, physics %.0f Hz, 8 sonars x %.0f Hz per robot, "
-      "odometry noise on, world %s, one thread\n",
+      "odometry noise on, world %s, %s layout, one thread\n",
       subscribe ? " WITH in-process subscribers to every odom, ground_truth and /tf" : "", sim_seconds, 1.0 / STEP,
-      SONAR_RATE, world_file.empty() ? "empty" : world_file.c_str());
+      SONAR_RATE, world_file.empty() ? "empty" : world_file.c_str(),
+      kind == Layout::ROOM ? "room (0.6 m grid, rows of 10)" : "arena (1.5 m grid)");
   std::printf("%6s | %12s %12s %12s | %9s %9s %9s\n", "robots", "core physics", "core+sonar", "full ROS", "physics%",
               "sonar%", "ROS pub%");
   for (int count : counts)
@@ -122,15 +159,15 @@ int main(int argc, char** argv)
     double core_wall = 1e300;
     for (int r = 0; r < REPEATS; ++r)
     {
-      physics_wall = std::min(physics_wall, runCore(count, sim_seconds, 0.0, world));
-      core_wall = std::min(core_wall, runCore(count, sim_seconds, SONAR_RATE, world));
+      physics_wall = std::min(physics_wall, runCore(count, kind, sim_seconds, 0.0, world));
+      core_wall = std::min(core_wall, runCore(count, kind, sim_seconds, SONAR_RATE, world));
     }
 
     const std::string ns = "bench_n" + std::to_string(count);
     ros::NodeHandle pnh("~" + ns);
     XmlRpc::XmlRpcValue names;
     XmlRpc::XmlRpcValue poses;
-    const auto robots = layout(count);
+    const auto robots = layout(count, kind);
     for (int i = 0; i < count; ++i)
     {
       names[i] = robots[i].name;
