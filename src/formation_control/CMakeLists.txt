@@ -139,8 +139,6 @@ if(CATKIN_ENABLE_TESTING)
     # The checker node of those tests (judges from ground truth).
     catkin_add_executable_with_gtest(formation_checker test/system/formation_checker.cpp EXCLUDE_FROM_ALL)
     target_link_libraries(formation_checker ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
-    # The robots' size (amigobot_model.h, header only): the checker asserts that they never overlap.
-    target_include_directories(formation_checker PRIVATE ${PROJECT_SOURCE_DIR}/../amigobot_sim/include)
     add_dependencies(formation_checker ${${PROJECT_NAME}_EXPORTED_TARGETS})
     # EXCLUDE_FROM_ALL keeps it out of the plain build; `catkin_make tests` (what ctest runs after) must build it.
     add_dependencies(tests formation_checker)

@@ -45,7 +45,7 @@ install(TARGETS design_file_dump RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTIN
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(test_formation_design test/test_main.cpp test/test_design_file.cpp test/test_number_format.cpp)
-  target_link_libraries(test_formation_design ${PROJECT_NAME})
-  target_compile_options(test_formation_design PRIVATE ${FD_WARNINGS})
+  catkin_add_gtest(test_${PROJECT_NAME} test/test_main.cpp test/test_design_file.cpp test/test_number_format.cpp)
+  target_link_libraries(test_${PROJECT_NAME} ${PROJECT_NAME})
+  target_compile_options(test_${PROJECT_NAME} PRIVATE ${FD_WARNINGS})
 endif()

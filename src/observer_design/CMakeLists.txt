@@ -30,7 +30,9 @@ add_library(${PROJECT_NAME}_core
   src/core/spec.cpp
   src/core/yaml_reader.cpp
 )
-target_include_directories(${PROJECT_NAME}_core PUBLIC include ${EIGEN3_INCLUDE_DIR} ${catkin_INCLUDE_DIRS})
+# formation_design's headers (catkin_INCLUDE_DIRS) are part of the core's interface inside this package.
+include_directories(${catkin_INCLUDE_DIRS})
+target_include_directories(${PROJECT_NAME}_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(${PROJECT_NAME}_core PUBLIC ${PROJECT_NAME}_numerics ${formation_design_LIBRARIES} PRIVATE ${YAML_CPP_LIBRARIES})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra -Werror)
 

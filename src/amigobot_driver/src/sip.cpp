@@ -95,7 +95,7 @@ bool decodeSip(const protocol::PacketView& packet, SipData* sip, std::string* er
   s.x = x & 0x7FFF;  // the firmware counter is 16 bits; ARIA uses the low 15
   s.y = y & 0x7FFF;
   s.theta = th;
-  if (s.sonar_count > MAX_SONAR_READINGS_PER_SIP || r.remaining() < 3u * s.sonar_count)
+  if (s.sonar_count > MAX_SONAR_READINGS_PER_SIP || r.remaining() < 3 * static_cast<size_t>(s.sonar_count))
   {
     *error = "SIP announces " + std::to_string(s.sonar_count) + " sonar readings but only " +
              std::to_string(r.remaining()) + " bytes remain";

@@ -11,7 +11,7 @@
 
 namespace amigobot_sim
 {
-constexpr double AMIGOBOT_RADIUS = 0.18;  ///< swing radius [m], used for collisions and sonar echoes
+using formation_design::AMIGOBOT_RADIUS;  ///< swing radius [m], used for collisions and sonar echoes
 constexpr int AMIGOBOT_SONAR_COUNT = 8;
 constexpr double AMIGOBOT_SONAR_MAX_RANGE = 5.0;  ///< ARIA ArSonarDevice max range [m]
 

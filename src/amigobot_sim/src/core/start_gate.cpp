@@ -16,7 +16,7 @@ std::vector<SubscriberRequirement> expandRequirements(const StartGateOptions& op
     {
       if (minimum > 0)
       {
-        requirements.push_back({robot + "/" + topic, minimum});
+        requirements.push_back({std::string(robot).append("/").append(topic), minimum});
       }
     }
   }

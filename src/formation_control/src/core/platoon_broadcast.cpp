@@ -108,7 +108,7 @@ std::string findBroadcastMismatch(const Design& design, const PlatoonBroadcast& 
       {"(stamp, path_heading, path_point x, y, event_heading_change, event_heading_change_total)", &scalars}};
   for (const auto& field : arrays)
   {
-    const std::string problem = firstNonFinite(field.first, *field.second);
+    std::string problem = firstNonFinite(field.first, *field.second);
     if (!problem.empty())
     {
       return problem;

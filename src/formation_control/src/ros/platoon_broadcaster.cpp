@@ -27,7 +27,7 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   initial_shape = params.choice("initial_shape", initial_shape, design_.shapeNames());
   const std::vector<double> point = params.numbers("path_point", {0.0, 0.0}, 2, "[x, y] in metres");
   const std::string state_topic = params.text("state_topic", "/platoon/state");
-  robot_radius_ = params.positiveNumber("robot_radius", 0.18);
+  robot_radius_ = params.positiveNumber("robot_radius", formation_design::AMIGOBOT_RADIUS);
   params.throwIfAnyProblem();
   FormationState initial;
   initial.shape = initial_shape;

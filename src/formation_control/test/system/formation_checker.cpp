@@ -11,8 +11,6 @@
 #include "formation_control/platoon_functions.h"
 #include "formation_control/ros/common.h"
 
-#include <amigobot_sim/amigobot_model.h>
-
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
@@ -60,7 +58,7 @@ protected:
     pnh.param("tolerance", tolerance_, 0.05);
     pnh.param("min_distance", min_distance_, 0.0);
     // Centres closer than one diameter means the simulated AmigoBots overlap.
-    min_distance_ = std::max(min_distance_, 2.0 * amigobot_sim::AMIGOBOT_RADIUS);
+    min_distance_ = std::max(min_distance_, 2.0 * formation_design::AMIGOBOT_RADIUS);
     pnh.param("stale_at", stale_at_, 20.0);
     pnh.param("stale_for", stale_for_, 2.0);
     pnh.param("kill_at", kill_at_, 20.0);

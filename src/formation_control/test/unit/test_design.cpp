@@ -130,7 +130,8 @@ TEST(PlatoonFunctions, ExplicitHIsThePapersWorldFrameFunctions)
   EXPECT_NEAR(s(3), eval.h(1), 0.0);
 }
 
-// Generated functions for a 3-robot chain (docs/observer_design.md): D(xi-p+alpha tb), D(eta-q+beta tb), 1'(eta-q+beta tb).
+// Generated functions for a 3-robot chain (docs/observer_design.md): D(xi-p+alpha tb), D(eta-q+beta tb), 1'(eta-q+beta
+// tb).
 Matrix chainH(double alpha, double beta)
 {
   Matrix d(2, 3);

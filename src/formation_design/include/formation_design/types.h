@@ -18,6 +18,10 @@ using Matrix = Eigen::MatrixXd;
 using Vector = Eigen::VectorXd;
 using ComplexVector = Eigen::VectorXcd;
 
+/// The AmigoBot's swing radius [m]: the simulator's collisions and sonar echoes, the broadcaster's markers and
+/// the tests' no-overlap bound all use it.
+constexpr double AMIGOBOT_RADIUS = 0.18;
+
 /// Actuation limits of every robot. Defaults: the AmigoBot's absolute maxima and ARIA's fallback
 /// accelerations, which the simulator also uses.
 struct Limits

@@ -4,15 +4,15 @@ namespace observer_design
 {
 Matrix generatedPlatoonH(int num_robots, const std::vector<std::array<int, 2>>& edges, double alpha, double beta)
 {
-  const int n = num_robots;
-  const int tree_rows = static_cast<int>(edges.size());
+  const Eigen::Index n = num_robots;
+  const auto tree_rows = static_cast<Eigen::Index>(edges.size());
   Matrix incidence = Matrix::Zero(tree_rows, n);
-  for (int e = 0; e < tree_rows; ++e)
+  for (Eigen::Index e = 0; e < tree_rows; ++e)
   {
     incidence(e, edges[e][0]) = 1.0;
     incidence(e, edges[e][1]) = -1.0;
   }
-  const int k = 2 * tree_rows + 1;
+  const Eigen::Index k = 2 * tree_rows + 1;
   Matrix h = Matrix::Zero(k, 3 * n);
   // Along-track spacing errors: D (xi - p + alpha theta_bar).
   h.block(0, 0, tree_rows, n) = incidence;
@@ -67,10 +67,10 @@ PlatoonModel buildPlatoonModel(const Matrix& H, int num_robots, double nominal_s
 
 Matrix PlatoonModel::stackedB() const
 {
-  Matrix b(stateDimension(), 2 * num_robots);
+  Matrix b(stateDimension(), 2 * static_cast<Eigen::Index>(num_robots));
   for (int j = 0; j < num_robots; ++j)
   {
-    b.middleCols(2 * j, 2) = B[j];
+    b.middleCols(2 * static_cast<Eigen::Index>(j), 2) = B[j];
   }
   return b;
 }
@@ -97,7 +97,7 @@ RobotProblem PlatoonModel::robotProblem(int robot, const Matrix& F) const
   problem.B_own = B[robot];
   problem.B_rest = otherInputs(robot);
   problem.C = C[robot];
-  problem.F_i = F.middleRows(2 * robot, 2);
+  problem.F_i = F.middleRows(2 * static_cast<Eigen::Index>(robot), 2);
   return problem;
 }
 

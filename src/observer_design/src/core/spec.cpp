@@ -788,7 +788,7 @@ SpecParseResult parseSpecText(const std::string& yaml_text, const std::string& b
     else
     {
       robots_ok = true;
-      static const std::regex ros_name("[A-Za-z][A-Za-z0-9_]*");
+      static const std::regex ROS_NAME("[A-Za-z][A-Za-z0-9_]*");
       for (size_t i = 0; i < robots.size(); ++i)
       {
         std::string name;
@@ -797,7 +797,7 @@ SpecParseResult parseSpecText(const std::string& yaml_text, const std::string& b
           robots_ok = false;
           continue;
         }
-        if (!std::regex_match(name, ros_name))
+        if (!std::regex_match(name, ROS_NAME))
         {
           reader.fail(indexPath("robots", i), robots[i],
                       "must be a valid ROS name (a letter, then letters, digits or '_'), since it is the robot's "

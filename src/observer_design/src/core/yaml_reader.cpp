@@ -33,10 +33,10 @@ std::string describeNode(const YAML::Node& node)
 
 bool isNonFiniteScalar(const std::string& scalar)
 {
-  static const std::set<std::string> spellings = {".nan",  ".NaN",  ".NAN",  ".inf",  ".Inf",     ".INF",     "+.inf",
+  static const std::set<std::string> SPELLINGS = {".nan",  ".NaN",  ".NAN",  ".inf",  ".Inf",     ".INF",     "+.inf",
                                                   "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF",    "nan",      "NaN",
                                                   "inf",   "Inf",   "-inf",  "+inf",  "infinity", "-infinity"};
-  return spellings.count(scalar) > 0;
+  return SPELLINGS.count(scalar) > 0;
 }
 
 std::string joinPath(const std::string& parent, const std::string& key)

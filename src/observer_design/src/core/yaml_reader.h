@@ -22,7 +22,6 @@ std::string describeNode(const YAML::Node& node);
 /// True for the YAML spellings of NaN and infinity (.nan, .inf, -.Inf, ...).
 bool isNonFiniteScalar(const std::string& scalar);
 
-
 /// " (see DOC)" for a message that points the reader to the document `doc` of the format; "" for no document.
 std::string seeDocument(const std::string& doc);
 

@@ -152,9 +152,9 @@ FixedModesResult computeDecentralizedFixedModes(const Matrix& a, const std::vect
     // An eigenvalue of A that survives several random block-diagonal feedbacks A + sum B_i K_i C_i is fixed.
     std::mt19937 generator(seed);
     std::normal_distribution<double> normal(0.0, 1.0);
-    constexpr int trials = 4;
+    constexpr int TRIALS = 4;
     std::vector<int> survived(clusters.size(), 0);
-    for (int trial = 0; trial < trials; ++trial)
+    for (int trial = 0; trial < TRIALS; ++trial)
     {
       Matrix closed = a;
       for (int i = 0; i < stations; ++i)
@@ -183,12 +183,12 @@ FixedModesResult computeDecentralizedFixedModes(const Matrix& a, const std::vect
     }
     for (size_t j = 0; j < clusters.size(); ++j)
     {
-      if (survived[j] == trials)
+      if (survived[j] == TRIALS)
       {
         fixed.push_back(clusters[j].value);
       }
     }
-    result.message = "random block-diagonal output feedback, " + std::to_string(trials) + " trials";
+    result.message = "random block-diagonal output feedback, " + std::to_string(TRIALS) + " trials";
   }
   ComplexVector out(static_cast<Eigen::Index>(fixed.size()));
   for (size_t k = 0; k < fixed.size(); ++k)

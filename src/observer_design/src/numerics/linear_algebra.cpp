@@ -462,10 +462,10 @@ private:
 
 double spectrumDistance(const ComplexVector& x, const ComplexVector& y)
 {
-  constexpr double infinity = std::numeric_limits<double>::infinity();
+  constexpr double UNBOUNDED = std::numeric_limits<double>::infinity();
   if (x.size() != y.size() || !x.allFinite() || !y.allFinite())
   {
-    return infinity;
+    return UNBOUNDED;
   }
   const Eigen::Index n = x.size();
   if (n == 0)

@@ -125,7 +125,7 @@ RiccatiSolution riccatiByPencil(const Matrix& a, const Matrix& b, const Matrix& 
   {
     // One message is split over three literals on purpose.
     // NOLINTBEGIN(bugprone-suspicious-missing-comma)
-    static const char* const reasons[] = {"",
+    static const char* const REASONS[] = {"",
                                           "the extended Hamiltonian pencil is singular",
                                           "the QZ algorithm failed",
                                           "reordering of the generalized eigenvalues failed",
@@ -136,7 +136,7 @@ RiccatiSolution riccatiByPencil(const Matrix& a, const Matrix& b, const Matrix& 
                                           "the solution matrix could not be formed (singular U11)"};
     // NOLINTEND(bugprone-suspicious-missing-comma)
     out.message = "LQR: SLICOT SB02OD failed (INFO = " + std::to_string(info) +
-                  "): " + (info > 0 && info <= 6 ? reasons[info] : "illegal argument");
+                  "): " + (info > 0 && info <= 6 ? REASONS[info] : "illegal argument");
     return out;
   }
   out.x = fromFortran(x_f, ldx, n, n);
@@ -440,9 +440,9 @@ FeedbackResult placePoles(const Matrix& a, const Matrix& b, const ComplexVector&
   // coordinates x = Q x' removes the exact structure without changing the problem, so retry with a few.
   std::mt19937 generator(12345);
   std::normal_distribution<double> normal(0.0, 1.0);
-  constexpr int attempts = 4;
+  constexpr int ATTEMPTS = 4;
   std::string last_failure;
-  for (int attempt = 0; attempt < attempts; ++attempt)
+  for (int attempt = 0; attempt < ATTEMPTS; ++attempt)
   {
     Matrix q = Matrix::Identity(n, n);
     if (attempt > 0)

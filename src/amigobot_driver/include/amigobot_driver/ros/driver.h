@@ -1,5 +1,5 @@
-// ROS shell of the AmigoBot driver (docs/architecture.md, topics and parameters): cmd_vel in; odom, tf, sonar/<k>, battery,
-// motor_state, enable_motors and /diagnostics out. All protocol work is in RobotClient (ROS-free).
+// ROS shell of the AmigoBot driver (docs/architecture.md, topics and parameters): cmd_vel in; odom, tf, sonar/<k>,
+// battery, motor_state, enable_motors and /diagnostics out. All protocol work is in RobotClient (ROS-free).
 #pragma once
 
 #include <array>

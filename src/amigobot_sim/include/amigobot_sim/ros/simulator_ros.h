@@ -1,6 +1,7 @@
-// ROS shell around amigobot_sim::Simulator: parameters, per-robot topics/services (docs/architecture.md, topics and parameters), /clock,
-// tf, /map, diagnostics, the start-paused wait and the pacing thread (real time x rate_factor, flat out, or
-// lock-step by service). Used by both the node (amigobot_sim_node) and the nodelet (amigobot_sim/Simulator).
+// ROS shell around amigobot_sim::Simulator: parameters, per-robot topics/services (docs/architecture.md, topics and
+// parameters), /clock, tf, /map, diagnostics, the start-paused wait and the pacing thread (real time x rate_factor,
+// flat out, or lock-step by service). Used by both the node (amigobot_sim_node) and the nodelet
+// (amigobot_sim/Simulator).
 #ifndef AMIGOBOT_SIM_ROS_SIMULATOR_ROS_H
 #define AMIGOBOT_SIM_ROS_SIMULATOR_ROS_H
 
