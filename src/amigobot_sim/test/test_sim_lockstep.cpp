@@ -1,7 +1,7 @@
 // rostest against the nodelet in lock-step mode (sim_lockstep.test), and bad parameters for the node.
 #include <gtest/gtest.h>
 
-#include "run_node.h"
+#include "ros_test_helpers.h"
 
 #include <sys/wait.h>
 
@@ -20,15 +20,6 @@
 
 namespace
 {
-void spinFor(double wall_seconds)
-{
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_seconds);
-  while (ros::ok() && ros::WallTime::now() < end)
-  {
-    ros::spinOnce();
-    ros::WallDuration(0.002).sleep();
-  }
-}
 
 struct Latest
 {

@@ -2,7 +2,7 @@
 // missing and starts when the last one appears; the node gives up after ~start_timeout.
 #include <gtest/gtest.h>
 
-#include "run_node.h"
+#include "ros_test_helpers.h"
 
 #include <sys/wait.h>
 
@@ -20,15 +20,6 @@
 
 namespace
 {
-void spinFor(double wall_seconds)
-{
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_seconds);
-  while (ros::ok() && ros::WallTime::now() < end)
-  {
-    ros::spinOnce();
-    ros::WallDuration(0.002).sleep();
-  }
-}
 
 struct ClockLog
 {
