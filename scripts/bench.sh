@@ -10,8 +10,10 @@ source_workspace
 
 section() { printf '\n==== %s ====\n' "$1"; }
 
+designs=$(mktemp -d)
+trap 'rm -rf "$designs"' EXIT
 section "observer_design: design time per stage and of the whole process, chains N = 2..100 (best of 5)"
-rosrun observer_design design_bench
+rosrun observer_design design_bench --keep "$designs"
 
 section "amigobot_sim: real-time factor, N = 1, 10, 50, all sonars at 10 Hz, 100 Hz physics"
 bash src/amigobot_sim/scripts/run_bench.sh
@@ -20,8 +22,9 @@ section "amigobot_driver: parser throughput, command-to-wire latency, CPU at the
 rosrun amigobot_driver amigobot_driver_benchmark
 roslaunch amigobot_driver benchmark.launch
 
-section "formation_control: design file: whole design_formation process, size, controller ready time"
-bash src/formation_control/bench/bench_design_file.sh
+section "formation_control: the designs above: file size, whole read, each robot's controller ready time"
+mapfile -t design_files < <(ls -v "$designs"/*.design.yaml)
+rosrun formation_control bench_design_load "${design_files[@]}"
 
 section "formation_control: step cost, broadcast-to-cmd_vel latency, system real-time factor"
 bash src/formation_control/bench/bench_system.sh

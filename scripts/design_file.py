@@ -30,6 +30,12 @@ def _number(value, path):
     return float(value)
 
 
+def wrap(angle):
+    """Wraps to (-pi, pi], as the broadcaster does (docs/design_file.md)."""
+    wrapped = np.remainder(np.asarray(angle) + math.pi, 2.0 * math.pi) - math.pi
+    return np.where(wrapped <= -math.pi, wrapped + 2.0 * math.pi, wrapped)
+
+
 def read_matrix(node, path, rows=None, cols=None):
     """A matrix in any of the file's forms: a list of rows, {rows, cols, select} or {rows, cols, entries}."""
     if isinstance(node, dict):
@@ -114,8 +120,7 @@ class Design:
         dx, dy = x - point[0], y - point[1]
         xi = c * dx + s * dy
         eta = -s * dx + c * dy
-        theta_bar = np.remainder(theta - heading + math.pi, 2.0 * math.pi) - math.pi
-        theta_bar = np.where(theta_bar <= -math.pi, theta_bar + 2.0 * math.pi, theta_bar)
+        theta_bar = wrap(theta - heading)
         errors = np.concatenate([xi - offsets[:, 0], eta - offsets[:, 1], theta_bar], axis=-1)
         h = errors @ self.H.T
         return theta_bar, h, xi, eta

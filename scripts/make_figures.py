@@ -31,17 +31,11 @@ import rosbag  # noqa: E402
 import yaml  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from design_file import Design  # noqa: E402
+from design_file import Design, wrap  # noqa: E402
 
 TOLERANCE = 0.05  # [m, rad] formation tolerance of the system rostests (test/formation.test)
 MODES = ("centralized", "decentralized")
 ROBOT_COLOURS = ["tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange"]
-
-
-def wrap(angle):
-    """Wraps to (-pi, pi]."""
-    wrapped = np.remainder(np.asarray(angle) + math.pi, 2.0 * math.pi) - math.pi
-    return np.where(wrapped <= -math.pi, wrapped + 2.0 * math.pi, wrapped)
 
 
 def yaw_of(q):

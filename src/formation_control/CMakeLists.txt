@@ -67,7 +67,7 @@ add_executable(bench_step_cost bench/bench_step_cost.cpp)
 target_link_libraries(bench_step_cost ${PROJECT_NAME}_core)
 target_compile_options(bench_step_cost PRIVATE ${FC_WARNINGS})
 
-# Benchmark: from design text to a ready controller, per robot (bench/bench_design_file.sh runs it).
+# Benchmark: from design text to a ready controller, per robot (scripts/bench.sh runs it on design_bench's designs).
 add_executable(bench_design_load bench/bench_design_load.cpp)
 target_link_libraries(bench_design_load ${PROJECT_NAME}_core)
 target_compile_options(bench_design_load PRIVATE ${FC_WARNINGS})
@@ -89,7 +89,7 @@ install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION
 install(FILES bench/latency.launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bench)
 catkin_install_python(PROGRAMS bench/measure_rtf.py bench/perturbation_benchmark.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(PROGRAMS bench/bench_design_file.sh bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

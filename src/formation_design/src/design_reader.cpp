@@ -700,50 +700,49 @@ Design readDesign(const std::string& text, const ReadOptions& options)
   bool model_seen = false;
   for (size_t doc_index = 1; doc_index < docs.size(); ++doc_index)
   {
-    const Document& doc = docs[doc_index];
+    Document doc = docs[doc_index];
     const std::string where = "document " + std::to_string(doc_index + 1);
+    YAML::Node parsed;
+    bool is_parsed = false;
+    const auto parse = [&](const std::string& what) {
+      if (!is_parsed)
+      {
+        parsed = load(std::string(doc.text), where + what);
+        is_parsed = true;
+      }
+      return parsed;
+    };
+    if (doc.kind != Document::Kind::MODEL && doc.kind != Document::Kind::ROBOT)
+    {
+      // The fast scan could not tell (a comment or a quoted name first): the document's keys say.
+      const YAML::Node keys = parse("");
+      if (keys.IsMap() && keys["model"])
+      {
+        doc.kind = Document::Kind::MODEL;
+      }
+      else if (keys.IsMap() && keys["robot"])
+      {
+        doc.kind = Document::Kind::ROBOT;
+        doc.robot = scalarText(keys["robot"], "robot");
+      }
+      else
+      {
+        fail("", where + " is neither the model nor a robot block");
+      }
+    }
     if (doc.kind == Document::Kind::MODEL)
     {
       model_seen = true;
       if (options.read_model)
       {
-        readModel(load(std::string(doc.text), where + " (model)"), &d);
+        readModel(parse(" (model)"), &d);
       }
       continue;
     }
-    int robot = -1;
-    YAML::Node parsed;
-    bool is_parsed = false;
-    if (doc.kind == Document::Kind::ROBOT)
+    const int robot = d.robotIndex(doc.robot);
+    if (robot < 0)
     {
-      robot = d.robotIndex(doc.robot);
-      if (robot < 0)
-      {
-        fail("robot", where + " is for robot '" + doc.robot + "', which is not in `robots`");
-      }
-    }
-    else
-    {
-      parsed = load(std::string(doc.text), where);
-      is_parsed = true;
-      if (parsed.IsMap() && parsed["model"])
-      {
-        model_seen = true;
-        if (options.read_model)
-        {
-          readModel(parsed, &d);
-        }
-        continue;
-      }
-      if (!parsed.IsMap() || !parsed["robot"])
-      {
-        fail("", where + " is neither the model nor a robot block");
-      }
-      robot = d.robotIndex(scalarText(parsed["robot"], "robot"));
-      if (robot < 0)
-      {
-        fail("robot", where + " is for robot '" + parsed["robot"].Scalar() + "', which is not in `robots`");
-      }
+      fail("robot", where + " is for robot '" + doc.robot + "', which is not in `robots`");
     }
     if (seen[robot])
     {
@@ -754,11 +753,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     {
       continue;
     }
-    if (!is_parsed)
-    {
-      parsed = load(std::string(doc.text), where + " (robot " + d.robots[robot] + ")");
-    }
-    readRobot(parsed, robot, &d);
+    readRobot(parse(" (robot " + d.robots[robot] + ")"), robot, &d);
   }
   if (options.read_model && !model_seen)
   {
@@ -807,17 +802,27 @@ Design parseDesign(const std::string& text, const ReadOptions& options)
   return reported("design file", "docs/design_file.md", [&] { return readDesign(text, options); });
 }
 
-Design loadDesign(const std::string& path, const ReadOptions& options)
+namespace
+{
+/// Reads the file at `path` and parses it with `parse`; every error starts with the path.
+template <typename Parse>
+auto parseFile(const std::string& path, Parse parse) -> decltype(parse(std::string()))
 {
   const std::string content = readTextFile(path);
   try
   {
-    return parseDesign(content, options);
+    return parse(content);
   }
   catch (const DesignFileError& e)
   {
     throw DesignFileError(path + ": " + e.what());
   }
+}
+}  // namespace
+
+Design loadDesign(const std::string& path, const ReadOptions& options)
+{
+  return parseFile(path, [&](const std::string& text) { return parseDesign(text, options); });
 }
 
 FormationBasics parseFormationBasics(const std::string& text, const Limits& defaults)
@@ -827,15 +832,7 @@ FormationBasics parseFormationBasics(const std::string& text, const Limits& defa
 
 FormationBasics loadFormationBasics(const std::string& path, const Limits& defaults)
 {
-  const std::string content = readTextFile(path);
-  try
-  {
-    return parseFormationBasics(content, defaults);
-  }
-  catch (const DesignFileError& e)
-  {
-    throw DesignFileError(path + ": " + e.what());
-  }
+  return parseFile(path, [&](const std::string& text) { return parseFormationBasics(text, defaults); });
 }
 
 bool checkRobotsMatch(const Design& design, const std::vector<std::string>& robots, std::string* error)

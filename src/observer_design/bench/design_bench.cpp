@@ -2,7 +2,7 @@
 // closed-loop verification), single-threaded, and the whole design_formation process on the same spec (best
 // of --runs runs of the real binary, which sits beside design_bench). Prints figures; never fails on time.
 //
-//   design_bench [--runs K] [--binary PATH] [N ...]
+//   design_bench [--runs K] [--binary PATH] [--keep DIR] [N ...]
 #include <observer_design/design_file.h>
 #include <observer_design/pipeline.h>
 #include <observer_design/report.h>
@@ -74,8 +74,10 @@ double timeProcess(const std::string& binary, const std::vector<std::string>& ar
   return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? seconds : -1.0;
 }
 
-/// Best wall time of `runs` runs of the whole process on `spec_text` (spec -o design --report report).
-double bestProcessTime(const std::string& binary, const std::string& spec_text, int runs)
+/// Best wall time of `runs` runs of the whole process on `spec_text` (spec -o design --report report). The design
+/// is moved to `keep_design` when that is not empty (formation_control's bench_design_load reads it).
+double bestProcessTime(const std::string& binary, const std::string& spec_text, int runs,
+                       const std::string& keep_design)
 {
   char dir_template[] = "/tmp/design_bench.XXXXXX";
   const char* dir = mkdtemp(dir_template);
@@ -97,6 +99,10 @@ double bestProcessTime(const std::string& binary, const std::string& spec_text, 
     }
     best = std::min(best, seconds);
   }
+  if (!keep_design.empty() && best >= 0.0 && std::rename(design.c_str(), keep_design.c_str()) != 0)
+  {
+    std::fprintf(stderr, "design_bench: cannot keep the design as %s\n", keep_design.c_str());
+  }
   for (const auto& file : {spec, design, report})
   {
     std::remove(file.c_str());
@@ -112,6 +118,7 @@ int main(int argc, char** argv)
   std::vector<int> sizes;
   int runs = 5;
   std::string binary = defaultBinary();
+  std::string keep_dir;  ///< where the designs the binary wrote are kept, as chain<N>.design.yaml ("": nowhere)
   for (int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -122,6 +129,10 @@ int main(int argc, char** argv)
     else if (arg == "--binary" && a + 1 < argc)
     {
       binary = argv[++a];
+    }
+    else if (arg == "--keep" && a + 1 < argc)
+    {
+      keep_dir = argv[++a];
     }
     else
     {
@@ -189,7 +200,9 @@ int main(int argc, char** argv)
     {
       t[s] = o.timings[s].seconds;
     }
-    const double process_seconds = bestProcessTime(binary, spec_text, runs);
+    const double process_seconds =
+        bestProcessTime(binary, spec_text, runs,
+                        keep_dir.empty() ? "" : keep_dir + "/chain" + std::to_string(n_robots) + ".design.yaml");
     int max_order = 0;
     for (const auto& rd : o.observers)
     {
