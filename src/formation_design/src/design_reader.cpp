@@ -3,6 +3,7 @@
 // split on their `---` lines and identified by their first key before any YAML is parsed.
 #include <formation_design/design_file.h>
 #include <formation_design/number_format.h>
+#include <formation_design/track.h>
 
 #include <yaml-cpp/yaml.h>
 
@@ -320,6 +321,63 @@ Limits readLimits(const YAML::Node& node, const Limits& defaults, bool all_requi
   return limits;
 }
 
+/// `scenario.track`: {waypoints: [[x, y], ...], corner_radius: R, closed: bool}, resolved here so that a bad
+/// geometry is refused at read time.
+TrackSpec readTrack(const YAML::Node& node)
+{
+  const std::string path = "scenario.track";
+  if (!node.IsMap())
+  {
+    fail(path, "expected a map {waypoints: [[x, y], ...], corner_radius: R, closed: true|false}");
+  }
+  for (const auto& entry : node)
+  {
+    const std::string key = entry.first.Scalar();
+    if (key != "waypoints" && key != "corner_radius" && key != "closed")
+    {
+      fail(join(path, key), "unknown key (expected waypoints, corner_radius, closed)");
+    }
+  }
+  TrackSpec spec;
+  const std::string waypoints_path = join(path, "waypoints");
+  const YAML::Node waypoints = required(node, path, "waypoints");
+  if (!waypoints.IsSequence())
+  {
+    fail(waypoints_path, "expected a list of [x, y]");
+  }
+  for (size_t i = 0; i < waypoints.size(); ++i)
+  {
+    const std::string point_path = at(waypoints_path, i);
+    const YAML::Node point = waypoints[i];
+    if (!point.IsSequence() || point.size() != 2)
+    {
+      fail(point_path, "expected [x, y]");
+    }
+    spec.waypoints.push_back({number(point[0], at(point_path, 0)), number(point[1], at(point_path, 1))});
+  }
+  if (node["corner_radius"])
+  {
+    spec.corner_radius = number(node["corner_radius"], join(path, "corner_radius"));
+    if (spec.corner_radius < 0.0)
+    {
+      fail(join(path, "corner_radius"), "must be >= 0, got " + node["corner_radius"].Scalar());
+    }
+  }
+  if (node["closed"])
+  {
+    spec.closed = boolean(node["closed"], join(path, "closed"));
+  }
+  try
+  {
+    Track::build(spec);
+  }
+  catch (const TrackError& e)
+  {
+    fail(path, e.what());
+  }
+  return spec;
+}
+
 ScenarioInfo readScenario(const YAML::Node& node, int robot_count)
 {
   ScenarioInfo scenario;
@@ -378,6 +436,18 @@ ScenarioInfo readScenario(const YAML::Node& node, int robot_count)
   if (node["settle_time"])
   {
     scenario.settle_time = number(node["settle_time"], "scenario.settle_time");
+  }
+  if (node["track"])
+  {
+    scenario.track = readTrack(node["track"]);
+    for (size_t i = 0; i < scenario.schedule.size(); ++i)
+    {
+      if (scenario.schedule[i].heading)
+      {
+        fail(join(at("scenario.schedule", i), "heading"),
+             "a heading event has no meaning on a track (the track gives the heading); remove `heading` or the track");
+      }
+    }
   }
   if (node["world"])
   {

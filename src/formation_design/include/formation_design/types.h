@@ -4,6 +4,8 @@
 #ifndef FORMATION_DESIGN_TYPES_H
 #define FORMATION_DESIGN_TYPES_H
 
+#include <formation_design/track.h>
+
 #include <Eigen/Dense>
 
 #include <array>
@@ -77,6 +79,9 @@ struct ScenarioInfo
   /// `scenario.world` as written ("" when absent: an empty world): a world name in amigobot_sim's
   /// config/worlds/ or a path; amigobot_sim resolves it (amigobot_sim/scenario.h, resolveWorldPath).
   std::string world;
+  /// `scenario.track` as written (absent: the formation follows straight path segments with the schedule's
+  /// headings). Checked at read time: Track::build(*track) succeeds, and no schedule entry has a `heading`.
+  std::optional<TrackSpec> track;
 };
 
 /// Robot i's functional observer z' = E z + L B_i u + G y, u = K z + W y (order 0: E, L, G, K empty).
