@@ -26,3 +26,12 @@ int32[] wrap_turns               # per robot, the sum of wrap_theta_bar / (2 pi)
 float64[] event_jump_h_total     # per function, the sum of every event's jump of h, net of the 2 pi wraps the
                                  # event caused in theta_bar (those are in wrap_turns)
 float64 event_heading_change_total  # the sum of every event's event_heading_change [rad]
+# A track (scenario.track; docs/architecture.md, "Curved tracks"). On a track path_heading and path_point are the
+# tangent heading and the point at the formation's reference arc length, and theta_bar is every robot's heading
+# error to the tangent at its own projection; on a straight path the fields below are all zero / false.
+bool on_track
+uint32 mode                      # control mode: 0 straight (every shape), m > 0 the design's track_modes[m - 1]
+float64 curvature                # kappa at the reference point [1/m]: the mode's curvature
+float64 reference_arc_length     # s_ref = mean_j(s_j - p_j) [m], unwrapped (laps accumulate)
+float64[] track_curvature        # per robot, kappa at its own projection [1/m] (the centralised baseline's
+                                 # feed-forward; each observer controller finds its own); empty off a track

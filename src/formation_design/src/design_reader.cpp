@@ -7,7 +7,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cmath>
+#include <optional>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -481,49 +483,80 @@ struct Document
   };
   Kind kind = Kind::UNKNOWN;
   std::string robot;  ///< Kind::ROBOT only
+  int mode = 0;            ///< MODEL, ROBOT: the control mode (`mode: K` as the first line; absent: 0)
+  bool mode_known = true;  ///< false: the fast scan could not read K (the parsed YAML says)
   std::string_view text;
 };
 
-/// The first key of a document, from its first line that is neither blank nor a comment.
+/// The next line after `start` that is neither blank nor a comment ("" at the end); advances start.
+std::string_view nextContentLine(std::string_view text, size_t* start)
+{
+  while (*start < text.size())
+  {
+    size_t end = text.find('\n', *start);
+    if (end == std::string_view::npos)
+    {
+      end = text.size();
+    }
+    std::string_view line = text.substr(*start, end - *start);
+    *start = end + 1;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first != std::string_view::npos && line[first] != '#')
+    {
+      return line;
+    }
+  }
+  return {};
+}
+
+/// The value of `key: value` on a line, trimmed; nullopt for a quoted value or a comment (left to the YAML parser).
+std::optional<std::string> plainValue(std::string_view line, size_t key_length)
+{
+  std::string_view value = line.substr(key_length);
+  const size_t b = value.find_first_not_of(' ');
+  const size_t e = value.find_last_not_of(" \r");
+  value = b == std::string_view::npos ? std::string_view() : value.substr(b, e - b + 1);
+  if (value.empty() || value[0] == '"' || value[0] == '\'' || value.find('#') != std::string_view::npos)
+  {
+    return std::nullopt;
+  }
+  return std::string(value);
+}
+
+/// What a document is, from its first line that is neither blank nor a comment: `format_version:` (the header),
+/// `model:` or `robot: NAME`; a block of mode K > 0 starts with `mode: K` and has its kind on the next line.
 void identify(Document* doc)
 {
   size_t start = 0;
-  while (start < doc->text.size())
+  std::string_view line = nextContentLine(doc->text, &start);
+  if (line.substr(0, 5) == "mode:")
   {
-    size_t end = doc->text.find('\n', start);
-    if (end == std::string_view::npos)
+    const auto value = plainValue(line, 5);
+    int mode = -1;
+    doc->mode_known = false;
+    if (value)
     {
-      end = doc->text.size();
+      const auto result = std::from_chars(value->data(), value->data() + value->size(), mode);
+      doc->mode_known = result.ec == std::errc() && result.ptr == value->data() + value->size();
     }
-    std::string_view line = doc->text.substr(start, end - start);
-    start = end + 1;
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string_view::npos || line[first] == '#')
+    doc->mode = doc->mode_known ? mode : 0;
+    line = nextContentLine(doc->text, &start);
+  }
+  if (line.substr(0, 6) == "model:")
+  {
+    doc->kind = Document::Kind::MODEL;
+  }
+  else if (line.substr(0, 6) == "robot:")
+  {
+    if (const auto name = plainValue(line, 6))
     {
-      continue;
+      doc->kind = Document::Kind::ROBOT;
+      doc->robot = *name;
     }
-    if (line.substr(0, 6) == "model:")
-    {
-      doc->kind = Document::Kind::MODEL;
-    }
-    else if (line.substr(0, 6) == "robot:")
-    {
-      std::string_view name = line.substr(6);
-      const size_t b = name.find_first_not_of(' ');
-      const size_t e = name.find_last_not_of(" \r");
-      name = b == std::string_view::npos ? std::string_view() : name.substr(b, e - b + 1);
-      // A quoted name is resolved by parsing the document.
-      if (!name.empty() && name[0] != '"' && name[0] != '\'' && name.find('#') == std::string_view::npos)
-      {
-        doc->kind = Document::Kind::ROBOT;
-        doc->robot = std::string(name);
-      }
-    }
-    else if (line.substr(0, 15) == "format_version:")
-    {
-      doc->kind = Document::Kind::HEADER;
-    }
-    return;
+  }
+  else if (line.substr(0, 15) == "format_version:")
+  {
+    doc->kind = Document::Kind::HEADER;
   }
 }
 
@@ -641,6 +674,29 @@ void readHeader(const YAML::Node& root, Design* d)
     d->states = names(root["states"], "states");
     checkSize("states", "names (n = N + k)", d->stateCount(), static_cast<Eigen::Index>(d->states.size()));
   }
+  if (const YAML::Node modes = root["track_modes"])
+  {
+    if (!modes.IsSequence())
+    {
+      fail("track_modes", "expected a list of {shape, curvature}");
+    }
+    for (size_t m = 0; m < modes.size(); ++m)
+    {
+      const std::string path = at("track_modes", m);
+      ControlMode mode;
+      mode.shape = scalarText(required(modes[m], path, "shape"), join(path, "shape"));
+      if (!d->hasShape(mode.shape))
+      {
+        fail(join(path, "shape"), "unknown shape '" + mode.shape + "'");
+      }
+      mode.curvature = number(required(modes[m], path, "curvature"), join(path, "curvature"));
+      if (mode.curvature == 0.0)
+      {
+        fail(join(path, "curvature"), "must not be 0 (mode 0 is the straight path)");
+      }
+      d->track_modes.push_back(mode);
+    }
+  }
   if (root["scenario"])
   {
     d->scenario = readScenario(root["scenario"], robot_count);
@@ -656,34 +712,44 @@ void readHeader(const YAML::Node& root, Design* d)
   }
 }
 
-void readModel(const YAML::Node& root, Design* d)
+/// Key paths of mode m > 0 start with "mode[m]." ("mode[1].model.A", "mode[1].robot2.observer.L").
+std::string modePath(int mode, const std::string& path)
 {
-  const int n = d->stateCount();
-  const YAML::Node model = required(root, "", "model");
-  d->A = matrix(required(model, "model", "A"), "model.A", n, n);
-  d->F = matrix(required(model, "model", "F"), "model.F", 2 * static_cast<Eigen::Index>(d->robotCount()), n);
-  const YAML::Node v = required(root, "", "verification");
-  d->verification.exact = boolean(required(v, "verification", "exact"), "verification.exact");
-  d->verification.spectral_abscissa =
-      number(required(v, "verification", "spectral_abscissa"), "verification.spectral_abscissa");
-  d->verification.closed_loop_eigenvalues =
-      complexList(required(v, "verification", "closed_loop_eigenvalues"), "verification.closed_loop_eigenvalues");
-  if (v["controller_eigenvalues"])
-  {
-    d->verification.controller_eigenvalues =
-        complexList(v["controller_eigenvalues"], "verification.controller_eigenvalues");
-  }
-  d->model_loaded = true;
+  return mode == 0 ? path : "mode[" + std::to_string(mode) + "]." + path;
 }
 
-void readRobot(const YAML::Node& root, int i, Design* d)
+void readModel(const YAML::Node& root, const Design& d, int mode_index, ControlMode* mode)
 {
-  const std::string& robot = d->robots[static_cast<size_t>(i)];
-  const int n = d->stateCount();
-  const int r = d->measurementCount();
-  const int k = d->functionCount();
-  const int robot_count = d->robotCount();
-  const std::string base = robot;  // key paths start with the robot's name: "robot2.observer.L"
+  const int n = d.stateCount();
+  const auto path = [mode_index](const std::string& p) { return modePath(mode_index, p); };
+  const YAML::Node model = required(root, path(""), "model");
+  mode->A = matrix(required(model, path("model"), "A"), path("model.A"), n, n);
+  mode->F =
+      matrix(required(model, path("model"), "F"), path("model.F"), 2 * static_cast<Eigen::Index>(d.robotCount()), n);
+  const std::string vpath = path("verification");
+  const YAML::Node v = required(root, path(""), "verification");
+  mode->verification.exact = boolean(required(v, vpath, "exact"), join(vpath, "exact"));
+  mode->verification.spectral_abscissa =
+      number(required(v, vpath, "spectral_abscissa"), join(vpath, "spectral_abscissa"));
+  mode->verification.closed_loop_eigenvalues =
+      complexList(required(v, vpath, "closed_loop_eigenvalues"), join(vpath, "closed_loop_eigenvalues"));
+  if (v["controller_eigenvalues"])
+  {
+    mode->verification.controller_eigenvalues =
+        complexList(v["controller_eigenvalues"], join(vpath, "controller_eigenvalues"));
+  }
+  mode->model_loaded = true;
+}
+
+void readRobot(const YAML::Node& root, int i, const Design& design, int mode_index, ControlMode* d)
+{
+  const std::string& robot = design.robots[static_cast<size_t>(i)];
+  const int n = design.stateCount();
+  const int r = design.measurementCount();
+  const int k = design.functionCount();
+  const int robot_count = design.robotCount();
+  // Key paths start with the robot's name: "robot2.observer.L" (mode m > 0: "mode[m].robot2.observer.L").
+  const std::string base = modePath(mode_index, robot);
   d->B[i] = matrix(required(root, "", "B"), join(base, "B"), n, 2);
   Matrix c = matrix(required(root, "", "C"), join(base, "C"), r, n);
   // The runtime builds y_i = [theta_bar_i; h] directly, so C_i must be exactly that selector.
@@ -760,14 +826,20 @@ Design readDesign(const std::string& text, const ReadOptions& options)
       fail("robots", "robot '" + *options.robot + "' is not in the design '" + d.name + "' (robots: " + list + ")");
     }
   }
-  d.B.assign(robot_count, Matrix());
-  d.C.assign(robot_count, Matrix());
-  d.observers.assign(robot_count, ObserverGains());
-  d.verification.per_robot.assign(robot_count, RobotVerification());
-  d.robot_block_loaded.assign(robot_count, false);
+  const int mode_count = d.modeCount();
+  const auto modeAt = [&d](int m) -> ControlMode& { return m == 0 ? d : d.track_modes[static_cast<size_t>(m - 1)]; };
+  for (int m = 0; m < mode_count; ++m)
+  {
+    ControlMode& mode = modeAt(m);
+    mode.B.assign(robot_count, Matrix());
+    mode.C.assign(robot_count, Matrix());
+    mode.observers.assign(robot_count, ObserverGains());
+    mode.verification.per_robot.assign(robot_count, RobotVerification());
+    mode.robot_block_loaded.assign(robot_count, false);
+  }
 
-  std::vector<bool> seen(robot_count, false);
-  bool model_seen = false;
+  std::vector<std::vector<bool>> seen(mode_count, std::vector<bool>(robot_count, false));
+  std::vector<bool> model_seen(mode_count, false);
   for (size_t doc_index = 1; doc_index < docs.size(); ++doc_index)
   {
     Document doc = docs[doc_index];
@@ -782,9 +854,9 @@ Design readDesign(const std::string& text, const ReadOptions& options)
       }
       return parsed;
     };
-    if (doc.kind != Document::Kind::MODEL && doc.kind != Document::Kind::ROBOT)
+    if ((doc.kind != Document::Kind::MODEL && doc.kind != Document::Kind::ROBOT) || !doc.mode_known)
     {
-      // The fast scan could not tell (a comment or a quoted name first): the document's keys say.
+      // The fast scan could not tell (a comment or a quoted value first): the document's keys say.
       const YAML::Node keys = parse("");
       if (keys.IsMap() && keys["model"])
       {
@@ -799,13 +871,24 @@ Design readDesign(const std::string& text, const ReadOptions& options)
       {
         fail("", where + " is neither the model nor a robot block");
       }
+      doc.mode = keys["mode"] ? integer(keys["mode"], where + ".mode") : 0;
+    }
+    if (doc.mode < 0 || doc.mode >= mode_count)
+    {
+      fail("mode", where + " is for mode " + std::to_string(doc.mode) + ", but the header lists " +
+                       std::to_string(mode_count) + " (mode 0 and " + std::to_string(mode_count - 1) +
+                       " track_modes)");
     }
     if (doc.kind == Document::Kind::MODEL)
     {
-      model_seen = true;
+      if (model_seen[doc.mode])
+      {
+        fail(modePath(doc.mode, "model"), "two model blocks");
+      }
+      model_seen[doc.mode] = true;
       if (options.read_model)
       {
-        readModel(parse(" (model)"), &d);
+        readModel(parse(" (model)"), d, doc.mode, &modeAt(doc.mode));
       }
       continue;
     }
@@ -814,26 +897,29 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     {
       fail("robot", where + " is for robot '" + doc.robot + "', which is not in `robots`");
     }
-    if (seen[robot])
+    if (seen[doc.mode][robot])
     {
-      fail("robot", "two blocks for robot '" + d.robots[robot] + "'");
+      fail(modePath(doc.mode, "robot"), "two blocks for robot '" + d.robots[robot] + "'");
     }
-    seen[robot] = true;
+    seen[doc.mode][robot] = true;
     if (wanted >= 0 && robot != wanted)
     {
       continue;
     }
-    readRobot(parse(" (robot " + d.robots[robot] + ")"), robot, &d);
+    readRobot(parse(" (robot " + d.robots[robot] + ")"), robot, d, doc.mode, &modeAt(doc.mode));
   }
-  if (options.read_model && !model_seen)
+  for (int m = 0; m < mode_count; ++m)
   {
-    fail("model", "missing (the document with A and F)");
-  }
-  for (int i = 0; i < robot_count; ++i)
-  {
-    if (!seen[i] && (wanted < 0 || wanted == i))
+    if (options.read_model && !model_seen[m])
     {
-      fail(d.robots[i], "missing: no block for this robot");
+      fail(modePath(m, "model"), "missing (the document with A and F)");
+    }
+    for (int i = 0; i < robot_count; ++i)
+    {
+      if (!seen[m][i] && (wanted < 0 || wanted == i))
+      {
+        fail(modePath(m, d.robots[i]), "missing: no block for this robot");
+      }
     }
   }
   return d;

@@ -240,6 +240,18 @@ void appendHeader(std::string* out, const Design& d)
   out->append("}\nstates: ");
   appendNames(out, d.states);
   out->push_back('\n');
+  if (!d.track_modes.empty())
+  {
+    out->append("track_modes:\n");
+    for (const ControlMode& mode : d.track_modes)
+    {
+      out->append("  - {shape: ");
+      out->append(internal::yamlScalar(mode.shape));
+      out->append(", curvature: ");
+      appendNumber(out, mode.curvature);
+      out->append("}\n");
+    }
+  }
   if (!d.scenario_yaml.empty())
   {
     out->append("scenario:\n");
@@ -247,9 +259,22 @@ void appendHeader(std::string* out, const Design& d)
   }
 }
 
-void appendModel(std::string* out, const Design& d)
+/// `mode: K` as a block's first line, where the reader's fast scan looks for it (mode 0: none).
+void appendModeLine(std::string* out, int mode_index)
 {
-  out->append("---\nmodel:\n  A:");
+  if (mode_index > 0)
+  {
+    out->append("mode: ");
+    appendInt(out, mode_index);
+    out->push_back('\n');
+  }
+}
+
+void appendModel(std::string* out, const ControlMode& d, int mode_index)
+{
+  out->append("---\n");
+  appendModeLine(out, mode_index);
+  out->append("model:\n  A:");
   appendMatrix(out, d.A, 4);
   out->append("  F:");
   appendMatrix(out, d.F, 4);
@@ -264,10 +289,12 @@ void appendModel(std::string* out, const Design& d)
   out->push_back('\n');
 }
 
-void appendRobot(std::string* out, const Design& d, int i)
+void appendRobot(std::string* out, const Design& design, const ControlMode& d, int mode_index, int i)
 {
-  out->append("---\nrobot: ");
-  out->append(internal::yamlScalar(d.robots[i]));
+  out->append("---\n");
+  appendModeLine(out, mode_index);
+  out->append("robot: ");
+  out->append(internal::yamlScalar(design.robots[i]));
   out->append("\nB:");
   appendMatrix(out, d.B[i], 2);
   out->append("C:");
@@ -308,10 +335,14 @@ std::string writeDesign(const Design& design)
   std::string out;
   out.reserve(4096);
   appendHeader(&out, design);
-  appendModel(&out, design);
-  for (int i = 0; i < design.robotCount(); ++i)
+  for (int m = 0; m < design.modeCount(); ++m)
   {
-    appendRobot(&out, design, i);
+    const ControlMode& mode = design.mode(m);
+    appendModel(&out, mode, m);
+    for (int i = 0; i < design.robotCount(); ++i)
+    {
+      appendRobot(&out, design, mode, m, i);
+    }
   }
   return out;
 }

@@ -1,5 +1,6 @@
 #include <formation_design/types.h>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace formation_design
@@ -36,6 +37,37 @@ const Matrix& Design::shapeOffsets(const std::string& name) const
     throw std::out_of_range("design '" + this->name + "' has no shape '" + name + "'");
   }
   return shape->offsets;
+}
+
+const ControlMode& Design::mode(int index) const
+{
+  if (index == 0)
+  {
+    return *this;
+  }
+  if (index < 0 || index > static_cast<int>(track_modes.size()))
+  {
+    throw std::out_of_range("design '" + name + "' has no mode " + std::to_string(index) + " (it has " +
+                            std::to_string(modeCount()) + ")");
+  }
+  return track_modes[static_cast<size_t>(index - 1)];
+}
+
+int Design::modeIndex(const std::string& shape_name, double kappa) const
+{
+  constexpr double CURVATURE_MATCH = 1e-9;  // [1/m]; curvatures are copied, never recomputed differently
+  if (std::abs(kappa) <= CURVATURE_MATCH)
+  {
+    return 0;
+  }
+  for (size_t m = 0; m < track_modes.size(); ++m)
+  {
+    if (track_modes[m].shape == shape_name && std::abs(track_modes[m].curvature - kappa) <= CURVATURE_MATCH)
+    {
+      return static_cast<int>(m) + 1;
+    }
+  }
+  return -1;
 }
 
 std::vector<std::string> Design::shapeNames() const

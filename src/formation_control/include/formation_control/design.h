@@ -11,6 +11,7 @@
 namespace formation_control
 {
 using formation_design::checkRobotsMatch;
+using formation_design::ControlMode;
 using formation_design::Design;
 using formation_design::Limits;
 using formation_design::Matrix;
@@ -19,6 +20,7 @@ using formation_design::Pose2D;
 using formation_design::ReadOptions;
 using formation_design::ScenarioInfo;
 using formation_design::ScheduleEntry;
+using formation_design::Shape;
 using formation_design::Vector;
 
 /// Parses a design file's text (all of it, or as `options` say). On failure returns false and says what

@@ -19,6 +19,10 @@ struct VelocityCommand
   double angular = 0.0;  ///< omega [rad/s]
 };
 
+/// The nominal command of a robot in lane q [m] (the shape's cross-track offset, left positive) where the path has
+/// curvature kappa [1/m], the formation advancing at a [m/s]: (a (1 - kappa q), kappa a); (a, 0) on a straight.
+VelocityCommand laneNominal(double nominal_speed, double curvature, double lane);
+
 /// Clamps a demanded command to |v| <= v_max, |omega| <= omega_max and to the acceleration limits
 /// relative to the previously applied command over dt [s].
 class VelocityLimiter
@@ -76,16 +80,41 @@ public:
   /// Sets the last applied command (e.g. from odometry when (re)starting), the acceleration reference.
   void resetApplied(const VelocityCommand& current) { limiter_.reset(current); }
 
+  /// The nominal command the feedback is added to: (a, 0) on a straight path; on a track the robot's lane speed and
+  /// turn rate a (1 - kappa q_i), kappa a at its own projection (docs/architecture.md, "Curved tracks").
+  void setNominal(const VelocityCommand& nominal) { nominal_ = nominal; }
+  const VelocityCommand& nominal() const { return nominal_; }
+
+  /// Switches to the design's control mode `mode` (0 straight, m > 0 a track mode; out of range: throws
+  /// std::out_of_range). S is continuous across the switch, so z is carried over as z_new = L_new S_est with
+  /// S_est = pinv([L_old; C]) [z; y]: exact when L_new's rows lie in the span of L_old's and C's, otherwise the
+  /// transient decays at the new observer's poles. y is the measurement of the step that follows.
+  void setMode(int mode, const Vector& y);
+  int mode() const { return mode_; }
+
   const Vector& observerState() const { return z_; }
   int order() const { return gains_.order; }
   int measurementCount() const { return measurement_count_; }
   const std::string& robot() const { return robot_; }
 
 private:
+  /// One control mode's observer, and the maps the controller needs.
+  struct ModeObserver
+  {
+    ObserverGains gains;
+    Matrix LB;            ///< L_i B_i, p x 2
+    Matrix init_map;      ///< L_i pinv(C_i), p x r
+    Matrix estimate_map;  ///< pinv([L_i; C_i]), n x (p + r): S from (z, y)
+    Matrix C;
+  };
+  void activate(int mode);
+
   std::string robot_;
   int robot_count_;
   int measurement_count_;
-  double nominal_speed_;
+  VelocityCommand nominal_;
+  std::vector<ModeObserver> modes_;
+  int mode_ = 0;
   ObserverGains gains_;
   Matrix LB_;        ///< L_i B_i, p x 2
   Matrix init_map_;  ///< L_i pinv(C_i), p x r
@@ -104,10 +133,17 @@ public:
   /// S = [theta_bar; h] (size n); returns one command per robot.
   std::vector<ControllerStep> step(const Vector& s, double dt);
   void resetApplied(int robot_index, const VelocityCommand& current) { limiters_[robot_index].reset(current); }
+  /// Robot i's nominal command (see ObserverController::setNominal).
+  void setNominal(int robot_index, const VelocityCommand& nominal) { nominals_[robot_index] = nominal; }
+  /// The design's control mode (0 straight, m > 0 a track mode); throws std::out_of_range.
+  void setMode(int mode);
+  int mode() const { return mode_; }
 
 private:
+  std::vector<Matrix> mode_feedbacks_;  ///< F of every mode
   Matrix F_;
-  double nominal_speed_;
+  int mode_ = 0;
+  std::vector<VelocityCommand> nominals_;
   std::vector<VelocityLimiter> limiters_;
 };
 

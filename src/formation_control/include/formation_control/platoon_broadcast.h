@@ -45,6 +45,12 @@ struct PlatoonBroadcast
   double event_heading_change_total = 0.0;  ///< cumulative event_heading_change [rad]
   bool halt = false;
   std::string halt_reason;
+  // A track (docs/architecture.md, "Curved tracks"); all zero / false on a straight path.
+  bool on_track = false;
+  uint32_t mode = 0;                  ///< control mode: 0 straight (every shape), m > 0 the design's track mode m
+  double curvature = 0.0;             ///< kappa at the formation's reference point [1/m]
+  double reference_arc_length = 0.0;  ///< s_ref = mean_j(s_j - p_j), unwrapped [m]
+  std::vector<double> track_curvature;  ///< on a track, per robot: kappa at its projection [1/m]; else empty
 };
 
 /// The jump of S = [theta_bar; h] (size n) from broadcast `from` to broadcast `to` that the wraps and events between

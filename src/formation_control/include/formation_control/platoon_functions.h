@@ -6,6 +6,9 @@
 
 #include "formation_control/design.h"
 
+#include <formation_design/track.h>
+
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,6 +31,7 @@ struct PlatoonEvaluation
   Vector eta;        ///< N cross-track coordinates [m]
   Vector theta_bar;  ///< N headings relative to b, wrapped to (-pi, pi] [rad]
   Vector h;          ///< k platoon functions
+  Vector curvature;  ///< on a track: N curvatures kappa(s_j) at the robots' projections [1/m]; else empty
   /// S = [theta_bar; h], the controlled state.
   Vector state() const;
 };
@@ -41,13 +45,71 @@ PlatoonEvaluation evaluatePlatoon(const Matrix& H, const Matrix& offsets, const 
 void formationReferencePoint(const Matrix& offsets, const PathSegment& segment, const std::vector<Pose2D>& poses,
                              double* x, double* y);
 
-/// Which shape and which path segment are active.
+using formation_design::FrenetPoint;
+using formation_design::Track;
+using formation_design::TrackPoint;
+
+/// Follows one point's arc length along a track (docs/architecture.md, "Curved tracks"): the first update projects
+/// globally, later ones search within `window` [m] of the previous s, so s is continuous and laps accumulate.
+class ArcLengthFollower
+{
+public:
+  explicit ArcLengthFollower(double window = 1.0) : window_(window) {}
+  FrenetPoint update(const Track& track, double x, double y);
+  /// Continue from arc length s [m] (e.g. after unwrapping a first projection into the formation's lap).
+  void resetTo(double s);
+  void reset() { started_ = false; }
+  bool started() const { return started_; }
+
+private:
+  double window_;
+  double s_ = 0.0;
+  bool started_ = false;
+};
+
+/// The platoon functions on a track (Frenet frame): xi_j = s_j (unwrapped arc length), eta_j = d_j (left positive),
+/// theta_bar_j = wrap(theta_j - psi(s_j)) to the local tangent. `followers` (one per robot) carry each s_j from
+/// one evaluation to the next; fresh ones project globally and put every s_j - p_j within half a lap of robot 1's.
+PlatoonEvaluation evaluatePlatoonOnTrack(const Matrix& H, const Matrix& offsets, const Track& track,
+                                         const std::vector<Pose2D>& poses, std::vector<ArcLengthFollower>* followers);
+
+/// The formation's along-track position on a track: mean_j(s_j - p_j) [m] of an evaluation.
+double formationArcLength(const Matrix& offsets, const PlatoonEvaluation& evaluation);
+
+/// Which shape and which path are active: a straight segment (moved by heading events), or a track.
 struct FormationState
 {
   std::string shape;
   PathSegment segment;
-  int event_id = 0;  ///< incremented by every applied event
+  int event_id = 0;                    ///< incremented by every applied event
+  std::shared_ptr<const Track> track;  ///< set: the functions live on this track (no heading events)
+  std::vector<ArcLengthFollower> arc_followers;  ///< track: per robot
 };
+
+/// The formation's initial state: `shape`, the design's first path segment through (point_x, point_y), and the
+/// design's track when its scenario has one.
+FormationState initialFormationState(const Design& design, const std::string& shape, double point_x, double point_y);
+
+/// The platoon functions for the current state: on its segment, or on its track (which advances the followers).
+PlatoonEvaluation evaluateFormation(const Design& design, FormationState* state, const std::vector<Pose2D>& poses);
+
+/// What a track formation's broadcast says about the path (see PlatoonState.msg): the reference arc length
+/// s_ref = mean_j(s_j - p_j), the track's point there (its tangent heading and curvature), and the control mode
+/// for (shape, curvature) (-1 when the design has none).
+struct TrackReference
+{
+  double arc_length = 0.0;
+  TrackPoint point{};
+  int mode = 0;
+};
+TrackReference trackReference(const Design& design, const FormationState& state, const PlatoonEvaluation& evaluation);
+
+/// Where a slot (p along-track, q cross-track) [m] of a formation at reference arc length s_ref [m] lies on a
+/// track: the point q to the left of the track at s_ref + p, with the tangent's heading.
+TrackPoint trackSlot(const Track& track, double reference_arc_length, double along, double across);
+
+/// Points of a track's centre line every `spacing` [m] (closed tracks end where they start), for drawing.
+std::vector<TrackPoint> sampleTrack(const Track& track, double spacing);
 
 /// A request to change shape and/or heading (either may be absent; both take effect together).
 struct FormationEvent

@@ -58,6 +58,11 @@ void ZohDiscretisation::compute(const Matrix& e, double step)
   Gamma = exponential.topRightCorner(p, p);
 }
 
+VelocityCommand laneNominal(double nominal_speed, double curvature, double lane)
+{
+  return VelocityCommand{nominal_speed * (1.0 - curvature * lane), nominal_speed * curvature};
+}
+
 ObserverController::ObserverController(const Design& design, int robot_index)
 {
   if (robot_index < 0 || robot_index >= design.robotCount())
@@ -72,15 +77,62 @@ ObserverController::ObserverController(const Design& design, int robot_index)
   robot_ = design.robots[robot_index];
   robot_count_ = design.robotCount();
   measurement_count_ = design.measurementCount();
-  nominal_speed_ = design.nominal_speed;
-  gains_ = design.observers[robot_index];
-  const int p = gains_.order;
-  LB_ = gains_.L * design.B[robot_index];
-  init_map_ = p > 0 ? Matrix(gains_.L * design.C[robot_index].completeOrthogonalDecomposition().pseudoInverse()) :
-                      Matrix(0, measurement_count_);
+  nominal_ = VelocityCommand{design.nominal_speed, 0.0};
+  for (int m = 0; m < design.modeCount(); ++m)
+  {
+    const ControlMode& design_mode = design.mode(m);
+    if (design_mode.robot_block_loaded.size() == design.robots.size() && !design_mode.robot_block_loaded[robot_index])
+    {
+      throw std::invalid_argument("ObserverController: mode " + std::to_string(m) + " of robot '" +
+                                  design.robots[robot_index] + "' was not read");
+    }
+    ModeObserver o;
+    o.gains = design_mode.observers[robot_index];
+    o.C = design_mode.C[robot_index];
+    const int p = o.gains.order;
+    o.LB = o.gains.L * design_mode.B[robot_index];
+    o.init_map = p > 0 ? Matrix(o.gains.L * o.C.completeOrthogonalDecomposition().pseudoInverse()) :
+                         Matrix(0, measurement_count_);
+    Matrix stacked(p + o.C.rows(), o.C.cols());
+    stacked << o.gains.L, o.C;
+    o.estimate_map = stacked.completeOrthogonalDecomposition().pseudoInverse();
+    modes_.push_back(o);
+  }
   limiter_ = VelocityLimiter(design.limits);
-  z_ = Vector::Zero(p);
-  forcing_ = Vector::Zero(p);
+  activate(0);
+}
+
+void ObserverController::activate(int mode)
+{
+  mode_ = mode;
+  const ModeObserver& o = modes_[static_cast<size_t>(mode)];
+  gains_ = o.gains;
+  LB_ = o.LB;
+  init_map_ = o.init_map;
+  zoh_ = ZohDiscretisation();
+  z_ = Vector::Zero(gains_.order);
+  forcing_ = Vector::Zero(gains_.order);
+}
+
+void ObserverController::setMode(int mode, const Vector& y)
+{
+  if (mode < 0 || mode >= static_cast<int>(modes_.size()))
+  {
+    throw std::out_of_range("ObserverController " + robot_ + ": no control mode " + std::to_string(mode));
+  }
+  if (mode == mode_)
+  {
+    return;
+  }
+  const ModeObserver& old_mode = modes_[static_cast<size_t>(mode_)];
+  Vector zy(z_.size() + y.size());
+  zy << z_, y;
+  const Vector s_estimate = old_mode.estimate_map * zy;
+  activate(mode);
+  if (initialized_)
+  {
+    z_.noalias() = gains_.L * s_estimate;
+  }
 }
 
 void ObserverController::reset()
@@ -101,8 +153,8 @@ ControllerStep ObserverController::step(const Vector& y, double dt)
   {
     u.noalias() += gains_.K * z_;
   }
-  result.demand.linear = nominal_speed_ + u(0);
-  result.demand.angular = u(1);
+  result.demand.linear = nominal_.linear + u(0);
+  result.demand.angular = nominal_.angular + u(1);
   result.applied = limiter_.limit(result.demand, dt, &result.saturated);
   if (gains_.order > 0)
   {
@@ -110,7 +162,7 @@ ControllerStep ObserverController::step(const Vector& y, double dt)
     {
       zoh_.compute(gains_.E, dt);
     }
-    const Eigen::Vector2d u_applied(result.applied.linear - nominal_speed_, result.applied.angular);
+    const Eigen::Vector2d u_applied(result.applied.linear - nominal_.linear, result.applied.angular - nominal_.angular);
     forcing_.noalias() = LB_ * u_applied;
     forcing_.noalias() += gains_.G * y;
     z_ = zoh_.Ad * z_ + zoh_.Gamma * forcing_;
@@ -140,8 +192,25 @@ void ObserverController::applyStateJump(const Vector& s_jump)
 }
 
 CentralizedController::CentralizedController(const Design& design)
-  : F_(design.F), nominal_speed_(design.nominal_speed), limiters_(design.robotCount(), VelocityLimiter(design.limits))
-{}
+  : F_(design.F)
+  , nominals_(design.robotCount(), VelocityCommand{design.nominal_speed, 0.0})
+  , limiters_(design.robotCount(), VelocityLimiter(design.limits))
+{
+  for (int m = 0; m < design.modeCount(); ++m)
+  {
+    mode_feedbacks_.push_back(design.mode(m).F);
+  }
+}
+
+void CentralizedController::setMode(int mode)
+{
+  if (mode < 0 || mode >= static_cast<int>(mode_feedbacks_.size()))
+  {
+    throw std::out_of_range("CentralizedController: no control mode " + std::to_string(mode));
+  }
+  mode_ = mode;
+  F_ = mode_feedbacks_[static_cast<size_t>(mode)];
+}
 
 std::vector<ControllerStep> CentralizedController::step(const Vector& s, double dt)
 {
@@ -150,8 +219,8 @@ std::vector<ControllerStep> CentralizedController::step(const Vector& s, double 
   for (std::size_t i = 0; i < limiters_.size(); ++i)
   {
     const auto row = static_cast<Eigen::Index>(2 * i);
-    result[i].demand.linear = nominal_speed_ + u(row);
-    result[i].demand.angular = u(row + 1);
+    result[i].demand.linear = nominals_[i].linear + u(row);
+    result[i].demand.angular = nominals_[i].angular + u(row + 1);
     result[i].applied = limiters_[i].limit(result[i].demand, dt, &result[i].saturated);
   }
   return result;

@@ -95,9 +95,35 @@ std::string findBroadcastMismatch(const Design& design, const PlatoonBroadcast& 
   {
     return "shape '" + broadcast.shape + "' is not in the design";
   }
-  const std::vector<double> scalars{
-      broadcast.stamp,        broadcast.path_heading,         broadcast.path_point_x,
-      broadcast.path_point_y, broadcast.event_heading_change, broadcast.event_heading_change_total};
+  const bool design_on_track = design.scenario.track.has_value();
+  if (broadcast.on_track != design_on_track)
+  {
+    return std::string("on_track is ") + (broadcast.on_track ? "true" : "false") + " but the design " +
+           (design_on_track ? "has" : "has no") + " track";
+  }
+  if (broadcast.track_curvature.size() != (broadcast.on_track ? static_cast<std::size_t>(robot_count) : 0U))
+  {
+    return sizeMismatch("track_curvature", broadcast.track_curvature.size(), broadcast.on_track ? robot_count : 0,
+                        broadcast.on_track ? "robots (on a track)" : "(none on a straight path)");
+  }
+  if (static_cast<int>(broadcast.mode) >= design.modeCount())
+  {
+    return "mode " + std::to_string(broadcast.mode) + " is not in the design (it has " +
+           std::to_string(design.modeCount()) + ")";
+  }
+  if (broadcast.mode > 0 && design.track_modes[broadcast.mode - 1].shape != broadcast.shape)
+  {
+    return "mode " + std::to_string(broadcast.mode) + " is for shape '" + design.track_modes[broadcast.mode - 1].shape +
+           "', not '" + broadcast.shape + "'";
+  }
+  const std::vector<double> scalars{broadcast.stamp,
+                                    broadcast.path_heading,
+                                    broadcast.path_point_x,
+                                    broadcast.path_point_y,
+                                    broadcast.event_heading_change,
+                                    broadcast.event_heading_change_total,
+                                    broadcast.curvature,
+                                    broadcast.reference_arc_length};
   const std::pair<const char*, const std::vector<double>*> arrays[] = {
       {"theta_bar", &broadcast.theta_bar},
       {"h", &broadcast.h},
@@ -105,7 +131,10 @@ std::string findBroadcastMismatch(const Design& design, const PlatoonBroadcast& 
       {"wrap_h", &broadcast.wrap_h},
       {"event_jump_h", &broadcast.event_jump_h},
       {"event_jump_h_total", &broadcast.event_jump_h_total},
-      {"(stamp, path_heading, path_point x, y, event_heading_change, event_heading_change_total)", &scalars}};
+      {"track_curvature", &broadcast.track_curvature},
+      {"(stamp, path_heading, path_point x, y, event_heading_change, event_heading_change_total, curvature, "
+       "reference_arc_length)",
+       &scalars}};
   for (const auto& field : arrays)
   {
     std::string problem = firstNonFinite(field.first, *field.second);
@@ -181,8 +210,7 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
     outcomes->clear();
   }
   const FormationState start = state_;
-  const PlatoonEvaluation before =
-      evaluatePlatoon(design_.H(), design_.shapeOffsets(state_.shape), state_.segment, poses);
+  const PlatoonEvaluation before = evaluateFormation(design_, &state_, poses);
   int applied = 0;
   while (!pending_.empty())
   {
@@ -218,7 +246,7 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
   }
   // Several commands in one period are one event.
   state_.event_id = start.event_id + (applied > 0 ? 1 : 0);
-  const PlatoonEvaluation now = evaluatePlatoon(design_.H(), design_.shapeOffsets(state_.shape), state_.segment, poses);
+  const PlatoonEvaluation now = evaluateFormation(design_, &state_, poses);
 
   PlatoonBroadcast msg = last_;
   if (!any_broadcast_)
@@ -274,6 +302,24 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
   msg.path_heading = state_.segment.heading;
   msg.path_point_x = state_.segment.point_x;
   msg.path_point_y = state_.segment.point_y;
+  msg.on_track = state_.track != nullptr;
+  if (msg.on_track)
+  {
+    // The path is the track's tangent at the formation's reference point; the mode follows its curvature.
+    const TrackReference reference = trackReference(design_, state_, now);
+    msg.path_heading = wrapAngle(reference.point.heading);
+    msg.path_point_x = reference.point.x;
+    msg.path_point_y = reference.point.y;
+    msg.curvature = reference.point.curvature;
+    msg.reference_arc_length = reference.arc_length;
+    msg.mode = reference.mode < 0 ? 0U : static_cast<uint32_t>(reference.mode);
+    msg.track_curvature.assign(now.curvature.data(), now.curvature.data() + robot_count);
+    if (reference.mode < 0)
+    {
+      throw std::logic_error("the design has no mode for shape '" + state_.shape + "' at curvature " +
+                             std::to_string(reference.point.curvature) + " 1/m");
+    }
+  }
   msg.robots = design_.robots;
   msg.theta_bar.assign(now.theta_bar.data(), now.theta_bar.data() + robot_count);
   msg.h.assign(now.h.data(), now.h.data() + function_count);

@@ -64,9 +64,125 @@ void formationReferencePoint(const Matrix& offsets, const PathSegment& segment, 
   *y = segment.point_y + along * sin_b;
 }
 
+FrenetPoint ArcLengthFollower::update(const Track& track, double x, double y)
+{
+  const FrenetPoint f = started_ ? track.projectNear(x, y, s_, window_) : track.project(x, y);
+  s_ = f.s;
+  started_ = true;
+  return f;
+}
+
+void ArcLengthFollower::resetTo(double s)
+{
+  s_ = s;
+  started_ = true;
+}
+
+PlatoonEvaluation evaluatePlatoonOnTrack(const Matrix& H, const Matrix& offsets, const Track& track,
+                                         const std::vector<Pose2D>& poses, std::vector<ArcLengthFollower>* followers)
+{
+  const int robot_count = static_cast<int>(poses.size());
+  if (static_cast<int>(followers->size()) != robot_count)
+  {
+    followers->assign(poses.size(), ArcLengthFollower());
+  }
+  const bool fresh = !(*followers)[0].started();
+  PlatoonEvaluation result;
+  result.xi.resize(robot_count);
+  result.eta.resize(robot_count);
+  result.theta_bar.resize(robot_count);
+  result.curvature.resize(robot_count);
+  for (int j = 0; j < robot_count; ++j)
+  {
+    const FrenetPoint f = (*followers)[j].update(track, poses[j].x, poses[j].y);
+    result.curvature(j) = f.curvature;
+    result.xi(j) = f.s;
+    result.eta(j) = f.d;
+    result.theta_bar(j) = wrapAngle(poses[j].theta - f.heading);
+  }
+  if (fresh && track.closed())
+  {
+    // Global projections fall in [0, L): put each robot on robot 1's lap, so s_j - s_1 is near p_j - p_1.
+    const double lap = track.length();
+    for (int j = 1; j < robot_count; ++j)
+    {
+      const double gap = (result.xi(j) - offsets(j, 0)) - (result.xi(0) - offsets(0, 0));
+      result.xi(j) -= lap * std::round(gap / lap);
+      (*followers)[j].resetTo(result.xi(j));
+    }
+  }
+  Vector errors(3 * robot_count);
+  errors.head(robot_count) = result.xi - offsets.col(0);
+  errors.segment(robot_count, robot_count) = result.eta - offsets.col(1);
+  errors.tail(robot_count) = result.theta_bar;
+  result.h = H * errors;
+  return result;
+}
+
+double formationArcLength(const Matrix& offsets, const PlatoonEvaluation& evaluation)
+{
+  return (evaluation.xi - offsets.col(0)).mean();
+}
+
+FormationState initialFormationState(const Design& design, const std::string& shape, double point_x, double point_y)
+{
+  FormationState state;
+  state.shape = shape;
+  state.segment = PathSegment{design.path_heading, point_x, point_y};
+  if (design.scenario.track)
+  {
+    state.track = std::make_shared<const Track>(Track::build(*design.scenario.track));
+  }
+  return state;
+}
+
+PlatoonEvaluation evaluateFormation(const Design& design, FormationState* state, const std::vector<Pose2D>& poses)
+{
+  const Matrix& offsets = design.shapeOffsets(state->shape);
+  if (state->track)
+  {
+    return evaluatePlatoonOnTrack(design.H(), offsets, *state->track, poses, &state->arc_followers);
+  }
+  return evaluatePlatoon(design.H(), offsets, state->segment, poses);
+}
+
+TrackReference trackReference(const Design& design, const FormationState& state, const PlatoonEvaluation& evaluation)
+{
+  TrackReference reference;
+  reference.arc_length = formationArcLength(design.shapeOffsets(state.shape), evaluation);
+  reference.point = state.track->at(reference.arc_length);
+  reference.mode = design.modeIndex(state.shape, reference.point.curvature);
+  return reference;
+}
+
+TrackPoint trackSlot(const Track& track, double reference_arc_length, double along, double across)
+{
+  TrackPoint point = track.at(reference_arc_length + along);
+  point.x -= across * std::sin(point.heading);
+  point.y += across * std::cos(point.heading);
+  return point;
+}
+
+std::vector<TrackPoint> sampleTrack(const Track& track, double spacing)
+{
+  const int count = std::max(2, static_cast<int>(std::ceil(track.length() / spacing)) + 1);
+  std::vector<TrackPoint> points;
+  points.reserve(static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i)
+  {
+    points.push_back(track.at(track.length() * i / (count - 1)));
+  }
+  return points;
+}
+
 bool applyFormationEvent(const Design& design, const FormationEvent& event, const std::vector<Pose2D>& poses,
                          FormationState* state, EventJump* jump, std::string* error)
 {
+  if (event.has_heading && state->track)
+  {
+    *error = "a heading event has no meaning on a track (the track gives the heading)";
+    return false;
+  }
   if (!event.shape.empty() && !design.hasShape(event.shape))
   {
     *error = "unknown shape '" + event.shape + "'";
@@ -83,7 +199,7 @@ bool applyFormationEvent(const Design& design, const FormationEvent& event, cons
     return false;
   }
   const Matrix& old_offsets = design.shapeOffsets(state->shape);
-  const PlatoonEvaluation before = evaluatePlatoon(design.H(), old_offsets, state->segment, poses);
+  const PlatoonEvaluation before = evaluateFormation(design, state, poses);
   FormationState next = *state;
   if (!event.shape.empty())
   {
@@ -97,7 +213,7 @@ bool applyFormationEvent(const Design& design, const FormationEvent& event, cons
     next.segment.heading = event.heading;
   }
   next.event_id = state->event_id + 1;
-  const PlatoonEvaluation after = evaluatePlatoon(design.H(), design.shapeOffsets(next.shape), next.segment, poses);
+  const PlatoonEvaluation after = evaluateFormation(design, &next, poses);
   jump->h = after.h - before.h;
   jump->heading_change = wrapAngle(next.segment.heading - state->segment.heading);
   *state = next;

@@ -53,6 +53,15 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   running_ = true;
   status_ = "running";
   event_id_ = msg->event_id;
+  if (broadcast.on_track)
+  {
+    for (int i = 0; i < design_.robotCount(); ++i)
+    {
+      const double lane = design_.shapeOffsets(broadcast.shape)(i, 1);
+      controller_->setNominal(i, laneNominal(design_.nominal_speed, broadcast.track_curvature[i], lane));
+    }
+  }
+  controller_->setMode(static_cast<int>(broadcast.mode));
   const Vector s = platoonState(broadcast);
   publish(msg->header.stamp, controller_->step(s, decision.dt), s);
 }

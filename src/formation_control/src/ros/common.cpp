@@ -260,6 +260,11 @@ PlatoonBroadcast fromMessage(const PlatoonState& msg)
   b.event_heading_change_total = msg.event_heading_change_total;
   b.halt = msg.halt;
   b.halt_reason = msg.halt_reason;
+  b.on_track = msg.on_track;
+  b.mode = msg.mode;
+  b.curvature = msg.curvature;
+  b.reference_arc_length = msg.reference_arc_length;
+  b.track_curvature = msg.track_curvature;
   return b;
 }
 
@@ -288,6 +293,11 @@ PlatoonState::Ptr toMessage(const PlatoonBroadcast& b, const std::string& frame_
   msg->event_heading_change_total = b.event_heading_change_total;
   msg->halt = b.halt;
   msg->halt_reason = b.halt_reason;
+  msg->on_track = b.on_track;
+  msg->mode = b.mode;
+  msg->curvature = b.curvature;
+  msg->reference_arc_length = b.reference_arc_length;
+  msg->track_curvature = b.track_curvature;
   return msg;
 }
 

@@ -41,6 +41,15 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   }
   robot_index_ = design.robotIndex(robot_);
   controller_ = std::make_unique<ObserverController>(design, robot_index_);
+  nominal_speed_ = design.nominal_speed;
+  for (const Shape& shape : design.shapes)
+  {
+    lanes_[shape.name] = shape.offsets(robot_index_, 1);
+  }
+  if (design.scenario.track)
+  {
+    track_ = std::make_shared<const Track>(Track::build(*design.scenario.track));
+  }
   tracker_ = std::make_unique<BroadcastTracker>(design, period_, timeout_);
   ROS_INFO_STREAM("observer_controller " << robot_ << ": design '" << design.name << "', observer order "
                                          << controller_->order() << ", rate " << 1.0 / period_ << " Hz, timeout "
@@ -68,6 +77,8 @@ void ObserverControllerRos::onStaticTf(const tf2_msgs::TFMessage::ConstPtr& msg)
     const auto t = static_tf_.lookupTransform(map_frame_, odom_frame_, ros::Time(0));
     const auto& q = t.transform.rotation;
     map_offset_yaw_ = yawOf(q.x, q.y, q.z, q.w);
+    map_offset_x_ = t.transform.translation.x;
+    map_offset_y_ = t.transform.translation.y;
     have_map_offset_ = true;
   }
 }
@@ -116,7 +127,19 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     stop("no heading: waiting for odometry and the static transform " + map_frame_ + " -> " + odom_frame_);
     return;
   }
-  const Vector y = observerMeasurement(broadcast, robot_index_, wrapAngle(theta - broadcast.path_heading));
+  double path_heading = broadcast.path_heading;
+  if (track_)
+  {
+    // The heading error to the tangent at the robot's own projection, and its lane's nominal command there.
+    const auto& p = odom_->pose.pose.position;
+    const double c = std::cos(map_offset_yaw_);
+    const double s = std::sin(map_offset_yaw_);
+    const FrenetPoint own = own_arc_.update(*track_, map_offset_x_ + c * p.x - s * p.y, map_offset_y_ + s * p.x + c * p.y);
+    path_heading = own.heading;
+    controller_->setNominal(laneNominal(nominal_speed_, own.curvature, lanes_.at(broadcast.shape)));
+  }
+  const Vector y = observerMeasurement(broadcast, robot_index_, wrapAngle(theta - path_heading));
+  controller_->setMode(static_cast<int>(broadcast.mode), y);
   if (decision.initialise)
   {
     controller_->reset();

@@ -29,10 +29,8 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   const std::string state_topic = params.text("state_topic", "/platoon/state");
   robot_radius_ = params.positiveNumber("robot_radius", formation_design::AMIGOBOT_RADIUS);
   params.throwIfAnyProblem();
-  FormationState initial;
-  initial.shape = initial_shape;
-  initial.segment = PathSegment{design_.path_heading, point[0], point[1]};
-  encoder_ = std::make_unique<PlatoonBroadcastEncoder>(design_, initial);
+  encoder_ = std::make_unique<PlatoonBroadcastEncoder>(
+      design_, initialFormationState(design_, initial_shape, point[0], point[1]));
 
   const int robot_count = design_.robotCount();
   ground_truth_.resize(robot_count);
@@ -191,7 +189,7 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
     }
   }
   state_pub_.publish(msg);
-  publishMarkers(poses);
+  publishMarkers(poses, *msg);
   if (msg->halt)
   {
     report(diagnostic_msgs::DiagnosticStatus::ERROR, "halting the formation: " + msg->halt_reason);
@@ -223,7 +221,7 @@ void PlatoonBroadcaster::report(unsigned char level, const std::string& message)
 
 namespace formation_control
 {
-void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses)
+void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses, const PlatoonState& broadcast)
 {
   const ros::Time now = ros::Time::now();
   if ((now - last_trail_sample_).toSec() >= 0.5 || now < last_trail_sample_)
@@ -270,6 +268,13 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses)
     visualization_msgs::Marker slot = base("slots", id, visualization_msgs::Marker::CYLINDER);
     slot.pose.position.x = ref_x + c * offsets(i, 0) - s * offsets(i, 1);
     slot.pose.position.y = ref_y + s * offsets(i, 0) + c * offsets(i, 1);
+    if (state.track)
+    {
+      const TrackPoint on_track =
+          trackSlot(*state.track, broadcast.reference_arc_length, offsets(i, 0), offsets(i, 1));
+      slot.pose.position.x = on_track.x;
+      slot.pose.position.y = on_track.y;
+    }
     slot.scale.x = slot.scale.y = 2.0 * robot_radius_;
     slot.scale.z = 0.01;
     slot.color.g = 0.8;
@@ -319,6 +324,18 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses)
   b.x = state.segment.point_x + 100.0 * c;
   b.y = state.segment.point_y + 100.0 * s;
   path.points = {a, b};
+  if (state.track)
+  {
+    path.type = visualization_msgs::Marker::LINE_STRIP;
+    path.points.clear();
+    for (const TrackPoint& point : sampleTrack(*state.track, 0.05))
+    {
+      geometry_msgs::Point p;
+      p.x = point.x;
+      p.y = point.y;
+      path.points.push_back(p);
+    }
+  }
   path.scale.x = 0.02;
   path.color.r = 1.0;
   path.color.g = 0.5;

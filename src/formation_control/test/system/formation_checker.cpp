@@ -50,6 +50,7 @@ protected:
   {
     ros::NodeHandle pnh("~");
     design_ = loadDesignParameter(pnh);
+    frame_ = initialFormationState(design_, design_.shapes.front().name, 0.0, 0.0);
     pnh.param("check", check_, std::string("formation"));
     pnh.param("duration", duration_, 0.0);
     pnh.param("settle_time", settle_time_, 0.0);
@@ -267,8 +268,10 @@ protected:
       poses_[i].y = before->second.y + f * (after->second.y - before->second.y);
       poses_[i].theta = before->second.theta + f * wrapAngle(after->second.theta - before->second.theta);
     }
-    const PathSegment segment{m->path_heading, m->path_point.x, m->path_point.y};
-    const PlatoonEvaluation eval = evaluatePlatoon(design_.H(), design_.shapeOffsets(m->shape), segment, poses_);
+    // The broadcast's path, evaluated on the checker's own ground truth (on a track: its own projections).
+    frame_.shape = m->shape;
+    frame_.segment = PathSegment{m->path_heading, m->path_point.x, m->path_point.y};
+    const PlatoonEvaluation eval = evaluateFormation(design_, &frame_, poses_);
     const double error = std::max(eval.h.cwiseAbs().maxCoeff(), eval.theta_bar.cwiseAbs().maxCoeff());
     Window& w = windows_.back();
     if (error >= tolerance_)
@@ -406,6 +409,7 @@ protected:
 
   ros::NodeHandle nh_;
   Design design_;
+  FormationState frame_;
   std::string check_, kill_robot_;
   double duration_ = 0.0, settle_time_ = 0.0, tolerance_ = 0.05, min_distance_ = 0.0;
   double stale_at_ = 20.0, stale_for_ = 2.0, kill_at_ = 20.0;

@@ -125,8 +125,27 @@ struct FormationBasics
   std::string scenario_yaml;  ///< the `scenario` block as YAML text ("" when absent)
 };
 
-/// A verified formation design: the model, the global feedback F and every robot's observer.
-struct Design
+/// The linear design of one control mode: the model S' = A S + B u, the global feedback F and every robot's
+/// observer. A design has the straight-path mode (curvature 0, every shape) and, on a track, one mode per
+/// (shape, curvature of an arc) (docs/observer_design.md, "Curved tracks").
+struct ControlMode
+{
+  std::string shape;       ///< the shape this mode is for; "" for every shape (the straight-path mode)
+  double curvature = 0.0;  ///< kappa [1/m] of the path the mode is linearised on
+  Matrix A;                ///< n x n (empty when the model block was not read)
+  std::vector<Matrix> B;   ///< per robot, n x 2, columns (v_bar_i, omega_i)
+  std::vector<Matrix> C;   ///< per robot, r x n, rows (theta_bar_i, h_1..h_k)
+  Matrix F;                ///< 2N x n, rows (v_bar_1, omega_1, v_bar_2, ...) (empty when not read)
+  std::vector<ObserverGains> observers;  ///< per robot
+  Verification verification;
+  /// Per robot: whether its block (B, C, observer, verification) was read. All true for a whole design.
+  std::vector<bool> robot_block_loaded;
+  bool model_loaded = false;  ///< A, F and the global verification were read
+};
+
+/// A verified formation design. Its own ControlMode part is mode 0, the straight-path design that serves every
+/// shape; `track_modes` are modes 1.. for the arcs of a track.
+struct Design : ControlMode
 {
   int format_version = 2;
   std::string name;
@@ -136,19 +155,17 @@ struct Design
   PlatoonFunctions platoon_functions;
   std::vector<Shape> shapes;  ///< in file order
   Limits limits;
-  std::vector<std::string> states;       ///< names of S, n of them
-  Matrix A;                              ///< n x n (empty when the model block was not read)
-  std::vector<Matrix> B;                 ///< per robot, n x 2, columns (v_bar_i, omega_i)
-  std::vector<Matrix> C;                 ///< per robot, r x n, rows (theta_bar_i, h_1..h_k)
-  Matrix F;                              ///< 2N x n, rows (v_bar_1, omega_1, v_bar_2, ...) (empty when not read)
-  std::vector<ObserverGains> observers;  ///< per robot
-  Verification verification;
+  std::vector<std::string> states;   ///< names of S, n of them
+  std::vector<ControlMode> track_modes;  ///< modes 1..: one per (shape, arc curvature) of the track
   ScenarioInfo scenario;      ///< parsed view of the scenario block
   std::string scenario_yaml;  ///< the spec's `scenario` block, as YAML text ("" when absent)
-  /// Per robot: whether its block (B, C, observer, verification) was read. All true for a whole design.
-  std::vector<bool> robot_block_loaded;
-  bool model_loaded = false;  ///< A, F and the global verification were read
 
+  int modeCount() const { return 1 + static_cast<int>(track_modes.size()); }
+  /// Mode 0 is the design itself (straight path), 1.. the track modes; throws std::out_of_range.
+  const ControlMode& mode(int index) const;
+  /// The mode for a shape on a path of curvature kappa [1/m]: 0 for kappa == 0 (to 1e-9), the matching track mode
+  /// otherwise; -1 if the design has none (a curvature the design was not made for).
+  int modeIndex(const std::string& shape, double curvature) const;
   int robotCount() const { return static_cast<int>(robots.size()); }
   int functionCount() const { return static_cast<int>(platoon_functions.H.rows()); }  ///< k
   int stateCount() const { return robotCount() + functionCount(); }                   ///< n = N + k

@@ -10,6 +10,7 @@ namespace observer_design
 {
 using formation_design::Limits;
 using formation_design::PlatoonFunctions;
+using formation_design::ScenarioInfo;
 using formation_design::Shape;
 }  // namespace observer_design
 

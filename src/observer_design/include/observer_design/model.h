@@ -42,6 +42,14 @@ Matrix generatedPlatoonH(int num_robots, const std::vector<std::array<int, 2>>& 
 /// Builds A, B_i, C_i from H (k x 3N) and the nominal speed a [m/s].
 PlatoonModel buildPlatoonModel(const Matrix& H, int num_robots, double nominal_speed);
 
+/// The model on a circular arc of curvature kappa [1/m] (docs/observer_design.md, "Curved tracks"): each robot j
+/// in its lane d* = lanes(j) [m] (the shape's cross-track offsets q, left positive) advancing at s' = a, with the
+/// feed-forward v* = a (1 - kappa q_j), omega* = kappa a. theta_bar is the heading error to the local tangent.
+/// For kappa = 0 this is buildPlatoonModel. `closure_residual` (optional) receives ||A T - T A_x||: 0 (to
+/// rounding) when S = [theta_bar; h] closes under the arc dynamics, as it does for tree-generated functions.
+PlatoonModel buildArcPlatoonModel(const Matrix& H, int num_robots, double nominal_speed, double curvature,
+                                  const Vector& lanes, double* closure_residual = nullptr);
+
 }  // namespace observer_design
 
 #endif  // OBSERVER_DESIGN_MODEL_H

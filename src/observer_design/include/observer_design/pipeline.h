@@ -100,11 +100,17 @@ struct DesignOutcome
   std::vector<StageTiming> timings;
   double total_seconds = 0.0;
   Design design;  ///< complete only on success
+
+  /// A track's mode outcomes: one per (shape, arc curvature), designed after the straight-path one (this one).
+  std::vector<DesignOutcome> track_modes;
+  std::string mode_shape;       ///< a track mode: its shape ("" for the straight-path design)
+  double mode_curvature = 0.0;  ///< a track mode: its curvature [1/m]
 };
 
 /// Tolerances of the acceptance checks.
 constexpr double EXPECTED_POLES_TOLERANCE = 1e-3;  ///< a given F may be printed to 4 decimals
 constexpr double EXACT_SPECTRUM_TOLERANCE = 1e-8;  ///< eig(M_cl) = eig(A+BF) U eig(E_i) for exact designs
+constexpr double MODEL_CLOSURE_TOLERANCE = 1e-9;   ///< ||A T - T A_x|| relative: S closes on an arc
 
 /// Runs the whole design. Never throws for bad numbers; the status and reason say what went wrong.
 DesignOutcome designFormation(const FormationSpec& spec, const DesignOptions& options = DesignOptions());

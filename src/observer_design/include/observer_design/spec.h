@@ -71,6 +71,7 @@ struct FormationSpec
   ObserverSpec observer;
   Limits limits;
   std::string scenario_yaml;  ///< the `scenario` section re-emitted as YAML; empty when absent
+  ScenarioInfo scenario;      ///< its parsed view (formation_design's reader): initial poses, schedule, track
   std::string source_path;    ///< where the spec was read from ("" for text)
 
   int numRobots() const { return static_cast<int>(robots.size()); }

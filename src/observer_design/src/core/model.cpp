@@ -1,5 +1,8 @@
 #include <observer_design/model.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace observer_design
 {
 Matrix generatedPlatoonH(int num_robots, const std::vector<std::array<int, 2>>& edges, double alpha, double beta)
@@ -61,6 +64,56 @@ PlatoonModel buildPlatoonModel(const Matrix& H, int num_robots, double nominal_s
   for (int f = 0; f < k; ++f)
   {
     model.states.push_back("h_" + std::to_string(f + 1));
+  }
+  return model;
+}
+
+PlatoonModel buildArcPlatoonModel(const Matrix& H, int num_robots, double nominal_speed, double curvature,
+                                  const Vector& lanes, double* closure_residual)
+{
+  PlatoonModel model = buildPlatoonModel(H, num_robots, nominal_speed);
+  const int n_robots = num_robots;
+  const Eigen::Index k = H.rows();
+  const Eigen::Index n = n_robots + k;
+  const double a = nominal_speed;
+  const double kappa = curvature;
+  // Per-robot Frenet deviations x = [ds; dd; dth] (3N) about every robot in its lane d* = q at s' = a:
+  //   ds'  = (dv + a kappa dd) / (1 - kappa q)
+  //   dd'  = a (1 - kappa q) dth
+  //   dth' = domega - kappa (dv + a kappa dd) / (1 - kappa q)
+  Matrix a_x = Matrix::Zero(3 * n_robots, 3 * n_robots);
+  Matrix b_x = Matrix::Zero(3 * n_robots, 2 * n_robots);
+  for (int j = 0; j < n_robots; ++j)
+  {
+    const double stretch = 1.0 - kappa * lanes(j);  // > 0: the spec check refuses kappa q >= 1
+    const int s = j;
+    const int d = n_robots + j;
+    const int th = 2 * n_robots + j;
+    a_x(s, d) = a * kappa / stretch;
+    a_x(d, th) = a * stretch;
+    a_x(th, d) = -a * kappa * kappa / stretch;
+    b_x(s, 2 * j) = 1.0 / stretch;
+    b_x(th, 2 * j) = -kappa / stretch;
+    b_x(th, 2 * j + 1) = 1.0;
+  }
+  // S = T x with T = [0 0 I; H]. A = T A_x pinv(T) is exact when A_x maps T's kernel (the common along-track
+  // shift, for a tree-generated H) into it; the residual ||A T - T A_x|| says whether it does.
+  Matrix t = Matrix::Zero(n, 3 * n_robots);
+  t.block(0, 2 * n_robots, n_robots, n_robots).setIdentity();
+  t.bottomRows(k) = H;
+  const Matrix t_pinv = t.completeOrthogonalDecomposition().pseudoInverse();
+  model.A = t * a_x * t_pinv;
+  const Matrix b_all = t * b_x;
+  for (int j = 0; j < n_robots; ++j)
+  {
+    model.B[static_cast<size_t>(j)] = b_all.middleCols(2 * j, 2);
+  }
+  // Entries that are zero in exact arithmetic come out of the pseudo-inverse at ~1e-16: clear them.
+  const double scale = std::max(1.0, model.A.cwiseAbs().maxCoeff());
+  model.A = model.A.unaryExpr([scale](double v) { return std::abs(v) < 1e-13 * scale ? 0.0 : v; });
+  if (closure_residual != nullptr)
+  {
+    *closure_residual = (model.A * t - t * a_x).norm();
   }
   return model;
 }

@@ -5,6 +5,8 @@
 
 #include "report_text.h"
 
+#include <formation_design/track.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +17,8 @@ namespace observer_design
 namespace
 {
 using Clock = std::chrono::steady_clock;
+using formation_design::ControlMode;
+using formation_design::Track;
 using internal::formatComplexNumber;
 using internal::formatNumber;
 
@@ -537,19 +541,9 @@ bool closedLoopAcceptable(DesignOutcome* out)
 
 // --- The design file content (docs/design_file.md).
 
-Design designFileContent(const FormationSpec& spec, const Matrix& H, const PlatoonModel& model, const Matrix& F,
-                         const DesignOutcome& out)
+ControlMode modeContent(const PlatoonModel& model, const Matrix& F, const DesignOutcome& out)
 {
-  Design d;
-  d.name = spec.name;
-  d.robots = spec.robots;
-  d.nominal_speed = spec.nominal_speed;
-  d.path_heading = spec.path_heading;
-  d.platoon_functions = spec.platoon_functions;
-  d.platoon_functions.H = H;
-  d.shapes = spec.shapes;
-  d.limits = spec.limits;
-  d.states = model.states;
+  ControlMode d;
   d.A = model.A;
   d.B = model.B;
   d.C = model.C;
@@ -578,8 +572,156 @@ Design designFileContent(const FormationSpec& spec, const Matrix& H, const Plato
     rv.observer_poles = rd.poles;
     d.verification.per_robot.push_back(rv);
   }
-  d.scenario_yaml = spec.scenario_yaml;
   return d;
+}
+
+Design designFileContent(const FormationSpec& spec, const Matrix& H, const PlatoonModel& model, const Matrix& F,
+                         const DesignOutcome& out)
+{
+  Design d;
+  static_cast<ControlMode&>(d) = modeContent(model, F, out);
+  d.name = spec.name;
+  d.robots = spec.robots;
+  d.nominal_speed = spec.nominal_speed;
+  d.path_heading = spec.path_heading;
+  d.platoon_functions = spec.platoon_functions;
+  d.platoon_functions.H = H;
+  d.shapes = spec.shapes;
+  d.limits = spec.limits;
+  d.states = model.states;
+  d.scenario_yaml = spec.scenario_yaml;
+  d.scenario = spec.scenario;
+  return d;
+}
+
+/// Every stage after the model, for one model: structure, F, observers, verification. False (status and reason
+/// set) as soon as one fails.
+bool designForModel(const FormationSpec& spec, const PlatoonModel& model, const DesignOptions& options,
+                    StageTimer* timer, DesignOutcome* out, Matrix* F)
+{
+  recordSizes(model, out);
+  const Matrix B = model.stackedB();
+  checkRanks(model, B, out);
+  timer->finish("ranks");
+  computeZeros(model, out);
+  timer->finish("zeros");
+  checkFixedModes(model, options, out);
+  timer->finish("fixed_modes");
+  if (!structureAdmitsDesign(spec, out))
+  {
+    return false;
+  }
+  if (!designController(spec.controller, model, B, F, out))
+  {
+    return false;
+  }
+  timer->finish("controller");
+  if (!controllerAcceptable(out))
+  {
+    return false;
+  }
+  const bool have_observers = designObservers(spec, model, *F, options, out);
+  timer->finish("observers");
+  if (!have_observers)
+  {
+    return false;
+  }
+  verifyClosedLoop(model, out);
+  timer->finish("verification");
+  return closedLoopAcceptable(out);
+}
+
+/// The lanes a shape puts the robots in on an arc of curvature kappa are feasible: 1 - kappa q > 0, and the lane
+/// speed a (1 - kappa q) and the turn rate kappa a within the limits. False with the reason otherwise.
+bool lanesFeasible(const FormationSpec& spec, const Shape& shape, double kappa, std::string* reason)
+{
+  const double a = spec.nominal_speed;
+  if (std::abs(kappa) * a > spec.limits.max_angular_speed)
+  {
+    *reason = "the track's arcs (curvature " + formatNumber(kappa) + " 1/m) need a turn rate kappa a = " +
+              formatNumber(std::abs(kappa) * a) + " rad/s above limits.max_angular_speed";
+    return false;
+  }
+  for (int j = 0; j < spec.numRobots(); ++j)
+  {
+    const double q = shape.offsets(j, 1);
+    const double stretch = 1.0 - kappa * q;
+    if (!(stretch > 0.0))
+    {
+      *reason = "shape '" + shape.name + "' puts " + spec.robots[j] + " in lane q = " + formatNumber(q) +
+                " m, at or beyond the centre of the track's arcs (curvature " + formatNumber(kappa) +
+                " 1/m: kappa q must be < 1); use a larger corner_radius or a narrower shape";
+      return false;
+    }
+    if (a * stretch > spec.limits.max_linear_speed)
+    {
+      *reason = "shape '" + shape.name + "' on the track's arcs (curvature " + formatNumber(kappa) + " 1/m) needs " +
+                spec.robots[j] + " to drive its outer lane at a (1 - kappa q) = " + formatNumber(a * stretch) +
+                " m/s, above limits.max_linear_speed";
+      return false;
+    }
+  }
+  return true;
+}
+
+/// One design per (shape, arc curvature) of the track (docs/observer_design.md, "Curved tracks"): the arc's
+/// model closes in S exactly, so its observers are exact there too. False (status and reason set) on failure.
+bool designTrackModes(const FormationSpec& spec, const Matrix& H, const DesignOptions& options, DesignOutcome* out,
+                      std::vector<ControlMode>* modes)
+{
+  if (!spec.scenario.track)
+  {
+    return true;
+  }
+  if (spec.observer.method == ObserverMethod::GIVEN)
+  {
+    return infeasible(out, "observer.method given describes straight-path observers only; a spec with "
+                           "scenario.track needs designed observers for its arcs (method auto, exact or approximate)");
+  }
+  const Track track = Track::build(*spec.scenario.track);
+  for (const double kappa : track.curvatures())
+  {
+    if (kappa == 0.0)
+    {
+      continue;
+    }
+    for (const Shape& shape : spec.shapes)
+    {
+      std::string reason;
+      if (!lanesFeasible(spec, shape, kappa, &reason))
+      {
+        return infeasible(out, reason);
+      }
+      double closure = 0.0;
+      const PlatoonModel model =
+          buildArcPlatoonModel(H, spec.numRobots(), spec.nominal_speed, kappa, shape.offsets.col(1), &closure);
+      const std::string label = "shape '" + shape.name + "' on the arcs (curvature " + formatNumber(kappa) + " 1/m)";
+      if (closure > MODEL_CLOSURE_TOLERANCE * (1.0 + model.A.norm()))
+      {
+        return infeasible(out, "the platoon functions do not close on the track's arcs for " + label +
+                                   ": ||A T - T A_x|| = " + formatNumber(closure) +
+                                   " (tree-generated functions always do; explicit H must span the lateral offsets)");
+      }
+      DesignOutcome mode_out;
+      describeProblem(spec, &mode_out);
+      mode_out.mode_shape = shape.name;
+      mode_out.mode_curvature = kappa;
+      StageTimer mode_timer(&mode_out);
+      Matrix F;
+      if (!designForModel(spec, model, options, &mode_timer, &mode_out, &F))
+      {
+        out->track_modes.push_back(mode_out);
+        return infeasible(out, label + ": " + mode_out.reason);
+      }
+      mode_out.status = DesignStatus::SUCCESS;
+      ControlMode mode = modeContent(model, F, mode_out);
+      mode.shape = shape.name;
+      mode.curvature = kappa;
+      modes->push_back(mode);
+      out->track_modes.push_back(mode_out);
+    }
+  }
+  return true;
 }
 
 }  // namespace
@@ -595,44 +737,20 @@ DesignOutcome designFormation(const FormationSpec& spec, const DesignOptions& op
   recordSizes(model, &out);
   timer.finish("model");
 
-  const Matrix B = model.stackedB();
-  checkRanks(model, B, &out);
-  timer.finish("ranks");
-  computeZeros(model, &out);
-  timer.finish("zeros");
-  checkFixedModes(model, options, &out);
-  timer.finish("fixed_modes");
-  if (!structureAdmitsDesign(spec, &out))
-  {
-    return out;
-  }
-
   Matrix F;
-  if (!designController(spec.controller, model, B, &F, &out))
+  if (!designForModel(spec, model, options, &timer, &out, &F))
   {
     return out;
   }
-  timer.finish("controller");
-  if (!controllerAcceptable(&out))
+  std::vector<ControlMode> track_modes;
+  const bool have_modes = designTrackModes(spec, H, options, &out, &track_modes);
+  timer.finish("track_modes");
+  if (!have_modes)
   {
     return out;
   }
-
-  const bool have_observers = designObservers(spec, model, F, options, &out);
-  timer.finish("observers");
-  if (!have_observers)
-  {
-    return out;
-  }
-
-  verifyClosedLoop(model, &out);
-  timer.finish("verification");
-  if (!closedLoopAcceptable(&out))
-  {
-    return out;
-  }
-
   out.design = designFileContent(spec, H, model, F, out);
+  out.design.track_modes = std::move(track_modes);
   out.status = DesignStatus::SUCCESS;
   return out;
 }

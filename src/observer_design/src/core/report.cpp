@@ -4,6 +4,7 @@
 
 #include "report_text.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -138,6 +139,40 @@ void reportClosedLoop(const DesignOutcome& o, std::ostream& s)
   }
 }
 
+/// One line per (shape, arc curvature) mode of a track: the model changes with the curvature and the lanes, so
+/// each has its own F and observers (docs/observer_design.md, "Curved tracks").
+void reportTrackModes(const DesignOutcome& o, std::ostream& s)
+{
+  if (o.track_modes.empty())
+  {
+    return;
+  }
+  s << "\nTrack modes (one design per shape and arc curvature; mode 0 is the straight-path design above)\n";
+  s << "  mode  shape         curvature  exact  orders        max residual  max Re eig(A+BF)  spectral abscissa\n";
+  for (size_t m = 0; m < o.track_modes.size(); ++m)
+  {
+    const DesignOutcome& mode = o.track_modes[m];
+    std::string orders;
+    bool exact = !mode.observers.empty();
+    double residual = 0.0;
+    for (const auto& rd : mode.observers)
+    {
+      orders += (orders.empty() ? "" : ",") + std::to_string(rd.result.observer.order);
+      exact = exact && rd.result.exact;
+      residual = std::max({residual, rd.result.residuals.residual_20, rd.result.residuals.residual_21,
+                           rd.result.residuals.residual_22});
+    }
+    const double controller_abscissa =
+        mode.controller_eigenvalues.size() > 0 ? mode.controller_eigenvalues.real().maxCoeff() : 0.0;
+    char line[220];
+    std::snprintf(line, sizeof(line), "  %4zu  %-12s  %9.5g  %-5s  %-12s  %12.3g  %16.6g  %17.6g%s\n", m + 1,
+                  mode.mode_shape.c_str(), mode.mode_curvature, exact ? "yes" : "no", orders.c_str(), residual,
+                  controller_abscissa, mode.closed_loop.spectral_abscissa,
+                  mode.status == DesignStatus::SUCCESS ? "" : ("  FAILED: " + mode.reason).c_str());
+    s << line;
+  }
+}
+
 void reportTimings(const DesignOutcome& o, std::ostream& s)
 {
   s << "\nTime per stage\n";
@@ -268,6 +303,7 @@ std::string fullReport(const DesignOutcome& o)
     s << "\nGiven observers checked against (20)-(22)\n" << o.given_check.findings;
   }
   reportClosedLoop(o, s);
+  reportTrackModes(o, s);
   reportTimings(o, s);
   return s.str();
 }

@@ -2,6 +2,8 @@
 
 #include "yaml_reader.h"
 
+#include <formation_design/design_file.h>
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -855,6 +857,18 @@ SpecParseResult parseSpecText(const std::string& yaml_text, const std::string& b
     YAML::Emitter emitter;
     emitter << root["scenario"];
     spec.scenario_yaml = emitter.c_str();
+    if (robots_ok && result.errors.empty())
+    {
+      // The one scenario reader (formation_design): the track, the schedule's rules, the world.
+      try
+      {
+        spec.scenario = formation_design::parseFormationBasics(yaml_text).scenario;
+      }
+      catch (const formation_design::DesignFileError& e)
+      {
+        result.errors.push_back(e.what());
+      }
+    }
   }
   if (result.errors.empty())
   {

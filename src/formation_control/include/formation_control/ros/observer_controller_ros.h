@@ -6,12 +6,14 @@
 #include "formation_control/PlatoonState.h"
 #include "formation_control/broadcast_tracker.h"
 #include "formation_control/observer_controller.h"
+#include "formation_control/platoon_functions.h"
 
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 
+#include <map>
 #include <memory>
 #include <string>
 
@@ -56,6 +58,13 @@ private:
   bool running_ = false;
   bool have_map_offset_ = false;
   double map_offset_yaw_ = 0.0;  ///< yaw of map -> odom [rad]
+  double map_offset_x_ = 0.0;    ///< translation of map -> odom [m]
+  double map_offset_y_ = 0.0;
+  // A track: the robot's own lane and projection give its heading error and its nominal command.
+  std::shared_ptr<const Track> track_;
+  ArcLengthFollower own_arc_;
+  double nominal_speed_ = 0.0;      ///< a [m/s]
+  std::map<std::string, double> lanes_;  ///< this robot's lane q_i [m] in each shape
   std::string status_ = "waiting for the first broadcast";
 };
 

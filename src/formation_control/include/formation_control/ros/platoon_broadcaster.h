@@ -39,7 +39,7 @@ private:
   bool gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why);
   void report(unsigned char level, const std::string& message);
   /// rviz: desired slots, footprints, trails and the path line on /platoon/markers (throttled, wall clock).
-  void publishMarkers(const std::vector<Pose2D>& poses);
+  void publishMarkers(const std::vector<Pose2D>& poses, const PlatoonState& broadcast);
 
   Design design_;
   std::string pose_source_, map_frame_, base_frame_suffix_;
