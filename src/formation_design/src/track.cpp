@@ -378,8 +378,8 @@ FrenetPoint Track::projectNear(double x, double y, double s_hint, double window)
   const double lo = s_hint - half;
   const double hi = s_hint + half;
   Best best;
-  const auto offerWindowed = [&](const TrackPiece& piece, double s_offset, double heading_offset, double from,
-                                 double to) {
+  const auto offer_windowed = [&](const TrackPiece& piece, double s_offset, double heading_offset, double from,
+                                  double to) {
     const double a = std::max(lo, s_offset + from);
     const double b = std::min(hi, s_offset + to);
     if (a <= b)
@@ -393,7 +393,7 @@ FrenetPoint Track::projectNear(double x, double y, double s_hint, double window)
     {
       for (const TrackPiece& piece : pieces_)
       {
-        offerWindowed(piece, piece.start_s + lap * length_, lap * total_turn_, 0.0, piece.length);
+        offer_windowed(piece, piece.start_s + lap * length_, lap * total_turn_, 0.0, piece.length);
       }
     }
   }
@@ -402,14 +402,14 @@ FrenetPoint Track::projectNear(double x, double y, double s_hint, double window)
     TrackPiece before = pieces_.front();
     before.kind = TrackPiece::Kind::LINE;
     before.curvature = 0.0;
-    offerWindowed(before, 0.0, 0.0, -INF, 0.0);
+    offer_windowed(before, 0.0, 0.0, -INF, 0.0);
     for (const TrackPiece& piece : pieces_)
     {
-      offerWindowed(piece, piece.start_s, 0.0, 0.0, piece.length);
+      offer_windowed(piece, piece.start_s, 0.0, 0.0, piece.length);
     }
     const TrackPoint end = pointOn(pieces_.back(), pieces_.back().length);
     const TrackPiece after{TrackPiece::Kind::LINE, length_, 0.0, end.x, end.y, end.heading, 0.0};
-    offerWindowed(after, length_, 0.0, 0.0, INF);
+    offer_windowed(after, length_, 0.0, 0.0, INF);
   }
   return frenet(best);
 }
