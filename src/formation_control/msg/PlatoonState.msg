@@ -33,5 +33,6 @@ bool on_track
 uint32 mode                      # control mode: 0 straight (every shape), m > 0 the design's track_modes[m - 1]
 float64 curvature                # kappa at the reference point [1/m]: the mode's curvature
 float64 reference_arc_length     # s_ref = mean_j(s_j - p_j) [m], unwrapped (laps accumulate)
-float64[] track_curvature        # per robot, kappa at its own projection [1/m] (the centralised baseline's
-                                 # feed-forward; each observer controller finds its own); empty off a track
+float64[] track_curvature        # per robot, the curvature its lane feeds forward at its projection [1/m]
+                                 # (laneCurvature: the track's, ramped at joints; the centralised baseline uses
+                                 # it, each observer controller finds its own); empty off a track

@@ -308,7 +308,8 @@ TEST(Report, FullReportNamesEveryStage)
   {
     EXPECT_NE(report.find(fragment), std::string::npos) << fragment << "\n" << report;
   }
-  ASSERT_EQ(outcome.timings.size(), 7u);  // model, ranks, zeros, fixed_modes, controller, observers, verification
+  // model, ranks, zeros, fixed_modes, controller, observers, verification, track_modes (none here)
+  ASSERT_EQ(outcome.timings.size(), 8u);
   EXPECT_GT(outcome.total_seconds, 0.0);
 }
 

@@ -7,6 +7,8 @@
 
 #include "formation_control/design.h"
 
+#include <formation_design/track.h>
+
 #include <string>
 #include <vector>
 
@@ -22,6 +24,13 @@ struct VelocityCommand
 /// The nominal command of a robot in lane q [m] (the shape's cross-track offset, left positive) where the path has
 /// curvature kappa [1/m], the formation advancing at a [m/s]: (a (1 - kappa q), kappa a); (a, 0) on a straight.
 VelocityCommand laneNominal(double nominal_speed, double curvature, double lane);
+
+/// The curvature a robot in lane q [m] feeds forward at arc length s [m] of a track: the track's curvature averaged
+/// over the arc length in which the lane's speed and turn rate can change within the acceleration limits, centred
+/// on s. A step of curvature at a joint becomes a ramp the robot can follow, centred on the joint, so the robot
+/// neither lags nor leads its lane (its heading change over the ramp is the track's).
+double laneCurvature(const formation_design::Track& track, const Limits& limits, double nominal_speed, double s,
+                     double lane);
 
 /// Clamps a demanded command to |v| <= v_max, |omega| <= omega_max and to the acceleration limits
 /// relative to the previously applied command over dt [s].

@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace formation_control
@@ -79,6 +80,10 @@ double formationArcLength(const Matrix& offsets, const PlatoonEvaluation& evalua
 /// Which shape and which path are active: a straight segment (moved by heading events), or a track.
 struct FormationState
 {
+  FormationState() = default;
+  FormationState(std::string shape_name, const PathSegment& path, int event)
+    : shape(std::move(shape_name)), segment(path), event_id(event)
+  {}
   std::string shape;
   PathSegment segment;
   int event_id = 0;                    ///< incremented by every applied event

@@ -63,6 +63,22 @@ VelocityCommand laneNominal(double nominal_speed, double curvature, double lane)
   return VelocityCommand{nominal_speed * (1.0 - curvature * lane), nominal_speed * curvature};
 }
 
+double laneCurvature(const formation_design::Track& track, const Limits& limits, double nominal_speed, double s,
+                     double lane)
+{
+  double largest_step = 0.0;  // [1/m], the largest curvature change at a joint
+  for (const double kappa : track.curvatures())
+  {
+    largest_step = std::max(largest_step, std::abs(kappa));
+  }
+  // Time to change speed by a kappa q and turn rate by a kappa at the acceleration limits; the ramp covers it.
+  const double ramp_time = std::max(nominal_speed * largest_step * std::abs(lane) / limits.max_linear_acceleration,
+                                    nominal_speed * largest_step / limits.max_angular_acceleration);
+  const double window = std::max(nominal_speed * ramp_time, 1e-3);  // [m]
+  // The mean of kappa over [s - w/2, s + w/2] is the heading change across it (at() keeps the heading continuous).
+  return (track.at(s + 0.5 * window).heading - track.at(s - 0.5 * window).heading) / window;
+}
+
 ObserverController::ObserverController(const Design& design, int robot_index)
 {
   if (robot_index < 0 || robot_index >= design.robotCount())

@@ -1,5 +1,7 @@
 #include "formation_control/platoon_broadcast.h"
 
+#include "formation_control/observer_controller.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -313,7 +315,15 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
     msg.curvature = reference.point.curvature;
     msg.reference_arc_length = reference.arc_length;
     msg.mode = reference.mode < 0 ? 0U : static_cast<uint32_t>(reference.mode);
-    msg.track_curvature.assign(now.curvature.data(), now.curvature.data() + robot_count);
+    // What each robot feeds forward in its lane (the centralised baseline uses it; every observer controller
+    // computes its own from its own projection).
+    msg.track_curvature.resize(robot_count);
+    const Matrix& offsets = design_.shapeOffsets(state_.shape);
+    for (int j = 0; j < robot_count; ++j)
+    {
+      msg.track_curvature[j] =
+          laneCurvature(*state_.track, design_.limits, design_.nominal_speed, now.xi(j), offsets(j, 1));
+    }
     if (reference.mode < 0)
     {
       throw std::logic_error("the design has no mode for shape '" + state_.shape + "' at curvature " +

@@ -42,6 +42,7 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   robot_index_ = design.robotIndex(robot_);
   controller_ = std::make_unique<ObserverController>(design, robot_index_);
   nominal_speed_ = design.nominal_speed;
+  limits_ = design.limits;
   for (const Shape& shape : design.shapes)
   {
     lanes_[shape.name] = shape.offsets(robot_index_, 1);
@@ -136,7 +137,9 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     const double s = std::sin(map_offset_yaw_);
     const FrenetPoint own = own_arc_.update(*track_, map_offset_x_ + c * p.x - s * p.y, map_offset_y_ + s * p.x + c * p.y);
     path_heading = own.heading;
-    controller_->setNominal(laneNominal(nominal_speed_, own.curvature, lanes_.at(broadcast.shape)));
+    const double lane = lanes_.at(broadcast.shape);
+    controller_->setNominal(
+        laneNominal(nominal_speed_, laneCurvature(*track_, limits_, nominal_speed_, own.s, lane), lane));
   }
   const Vector y = observerMeasurement(broadcast, robot_index_, wrapAngle(theta - path_heading));
   controller_->setMode(static_cast<int>(broadcast.mode), y);

@@ -64,6 +64,7 @@ private:
   std::shared_ptr<const Track> track_;
   ArcLengthFollower own_arc_;
   double nominal_speed_ = 0.0;      ///< a [m/s]
+  Limits limits_;
   std::map<std::string, double> lanes_;  ///< this robot's lane q_i [m] in each shape
   std::string status_ = "waiting for the first broadcast";
 };
