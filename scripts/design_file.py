@@ -90,10 +90,17 @@ class Design:
         self.limits = {key: float(value) for key, value in header["limits"].items()}
         self.states = list(header.get("states", []))
         self.scenario = header.get("scenario", {}) or {}
+        # A track's (shape, curvature) modes 1..; their blocks carry `mode: K` (the figures use mode 0's).
+        self.track_modes = [(str(m["shape"]), float(m["curvature"])) for m in header.get("track_modes", []) or []]
         n = n_robots + self.H.shape[0]
         self.order, self.L, self.exact = {}, {}, {}
         self.verification = {}
         for doc in docs[1:]:
+            mode = int(doc.get("mode", 0))
+            if not 0 <= mode <= len(self.track_modes):
+                _fail("mode", "block for mode %d, the header lists %d track_modes" % (mode, len(self.track_modes)))
+            if mode > 0:
+                continue
             if "model" in doc:
                 if robot is None:  # like the C++ reader, a one-robot read skips the model
                     self.verification = doc.get("verification", {}) or {}

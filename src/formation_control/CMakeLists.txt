@@ -136,6 +136,12 @@ if(CATKIN_ENABLE_TESTING)
       PYTHON_READER="${PROJECT_SOURCE_DIR}/../../scripts/design_file.py")
     target_compile_options(test_design_readers PRIVATE ${FC_WARNINGS})
 
+    catkin_add_gtest(test_track_loop test/system/test_track_loop.cpp)
+    target_link_libraries(test_track_loop ${PROJECT_NAME}_core)
+    add_dependencies(test_track_loop design_formation)
+    target_compile_definitions(test_track_loop PRIVATE DESIGN_FORMATION_BIN="$<TARGET_FILE:design_formation>")
+    target_compile_options(test_track_loop PRIVATE ${FC_WARNINGS})
+
     # The checker node of those tests (judges from ground truth).
     catkin_add_executable_with_gtest(formation_checker test/system/formation_checker.cpp EXCLUDE_FROM_ALL)
     target_link_libraries(formation_checker ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
