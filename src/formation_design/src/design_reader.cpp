@@ -9,8 +9,8 @@
 
 #include <charconv>
 #include <cmath>
-#include <optional>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -482,7 +482,7 @@ struct Document
     UNKNOWN
   };
   Kind kind = Kind::UNKNOWN;
-  std::string robot;  ///< Kind::ROBOT only
+  std::string robot;       ///< Kind::ROBOT only
   int mode = 0;            ///< MODEL, ROBOT: the control mode (`mode: K` as the first line; absent: 0)
   bool mode_known = true;  ///< false: the fast scan could not read K (the parsed YAML says)
   std::string_view text;
@@ -876,8 +876,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     if (doc.mode < 0 || doc.mode >= mode_count)
     {
       fail("mode", where + " is for mode " + std::to_string(doc.mode) + ", but the header lists " +
-                       std::to_string(mode_count) + " (mode 0 and " + std::to_string(mode_count - 1) +
-                       " track_modes)");
+                       std::to_string(mode_count) + " (mode 0 and " + std::to_string(mode_count - 1) + " track_modes)");
     }
     if (doc.kind == Document::Kind::MODEL)
     {

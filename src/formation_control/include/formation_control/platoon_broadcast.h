@@ -47,9 +47,9 @@ struct PlatoonBroadcast
   std::string halt_reason;
   // A track (docs/architecture.md, "Curved tracks"); all zero / false on a straight path.
   bool on_track = false;
-  uint32_t mode = 0;                  ///< control mode: 0 straight (every shape), m > 0 the design's track mode m
-  double curvature = 0.0;             ///< kappa at the formation's reference point [1/m]
-  double reference_arc_length = 0.0;  ///< s_ref = mean_j(s_j - p_j), unwrapped [m]
+  uint32_t mode = 0;                    ///< control mode: 0 straight (every shape), m > 0 the design's track mode m
+  double curvature = 0.0;               ///< kappa at the formation's reference point [1/m]
+  double reference_arc_length = 0.0;    ///< s_ref = mean_j(s_j - p_j), unwrapped [m]
   std::vector<double> track_curvature;  ///< on a track, per robot: kappa at its projection [1/m]; else empty
 };
 

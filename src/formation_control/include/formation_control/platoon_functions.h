@@ -86,8 +86,8 @@ struct FormationState
   {}
   std::string shape;
   PathSegment segment;
-  int event_id = 0;                    ///< incremented by every applied event
-  std::shared_ptr<const Track> track;  ///< set: the functions live on this track (no heading events)
+  int event_id = 0;                              ///< incremented by every applied event
+  std::shared_ptr<const Track> track;            ///< set: the functions live on this track (no heading events)
   std::vector<ArcLengthFollower> arc_followers;  ///< track: per robot
 };
 

@@ -118,14 +118,10 @@ std::string findBroadcastMismatch(const Design& design, const PlatoonBroadcast& 
     return "mode " + std::to_string(broadcast.mode) + " is for shape '" + design.track_modes[broadcast.mode - 1].shape +
            "', not '" + broadcast.shape + "'";
   }
-  const std::vector<double> scalars{broadcast.stamp,
-                                    broadcast.path_heading,
-                                    broadcast.path_point_x,
-                                    broadcast.path_point_y,
-                                    broadcast.event_heading_change,
-                                    broadcast.event_heading_change_total,
-                                    broadcast.curvature,
-                                    broadcast.reference_arc_length};
+  const std::vector<double> scalars{
+      broadcast.stamp,        broadcast.path_heading,         broadcast.path_point_x,
+      broadcast.path_point_y, broadcast.event_heading_change, broadcast.event_heading_change_total,
+      broadcast.curvature,    broadcast.reference_arc_length};
   const std::pair<const char*, const std::vector<double>*> arrays[] = {
       {"theta_bar", &broadcast.theta_bar},
       {"h", &broadcast.h},

@@ -135,7 +135,8 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     const auto& p = odom_->pose.pose.position;
     const double c = std::cos(map_offset_yaw_);
     const double s = std::sin(map_offset_yaw_);
-    const FrenetPoint own = own_arc_.update(*track_, map_offset_x_ + c * p.x - s * p.y, map_offset_y_ + s * p.x + c * p.y);
+    const FrenetPoint own =
+        own_arc_.update(*track_, map_offset_x_ + c * p.x - s * p.y, map_offset_y_ + s * p.x + c * p.y);
     path_heading = own.heading;
     const double lane = lanes_.at(broadcast.shape);
     controller_->setNominal(

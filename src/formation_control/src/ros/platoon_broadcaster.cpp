@@ -270,8 +270,7 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses, const 
     slot.pose.position.y = ref_y + s * offsets(i, 0) + c * offsets(i, 1);
     if (state.track)
     {
-      const TrackPoint on_track =
-          trackSlot(*state.track, broadcast.reference_arc_length, offsets(i, 0), offsets(i, 1));
+      const TrackPoint on_track = trackSlot(*state.track, broadcast.reference_arc_length, offsets(i, 0), offsets(i, 1));
       slot.pose.position.x = on_track.x;
       slot.pose.position.y = on_track.y;
     }

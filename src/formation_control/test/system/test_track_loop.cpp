@@ -94,15 +94,14 @@ LoopResult runLoop(const Design& design, bool feed_forward, double duration)
       if (feed_forward)
       {
         const double lane = offsets(i, 1);
-        controllers[i].setNominal(
-            laneNominal(design.nominal_speed, laneCurvature(track, design.limits, design.nominal_speed, f.s, lane),
-                        lane));
+        controllers[i].setNominal(laneNominal(
+            design.nominal_speed, laneCurvature(track, design.limits, design.nominal_speed, f.s, lane), lane));
       }
       const ControllerStep c = controllers[i].step(y, dt);
       if (t > duration - 10.0 && controllers[i].order() > 0)
       {
-        const Vector gap = controllers[i].observerState() - design.mode(static_cast<int>(b.mode)).observers[i].L *
-                                                                 platoonState(b);
+        const Vector gap =
+            controllers[i].observerState() - design.mode(static_cast<int>(b.mode)).observers[i].L * platoonState(b);
         result.worst_observer_gap = std::max(result.worst_observer_gap, gap.cwiseAbs().maxCoeff());
       }
       Pose2D& p = poses[i];
@@ -139,9 +138,10 @@ TEST(TrackLoop, ErrorDecaysToZeroOnAConstantArc)
   // where F S equals them: a bias.
   const LoopResult biased = runLoop(design, false, 150.0);
   EXPECT_GT(biased.final_error, 0.05);
-  std::printf("circle R = 1.5 m, wedge: error over the last 10 s %.3g (observer gap %.3g); without the lane "
-              "feed-forward %.3g\n",
-              exact.final_error, exact.worst_observer_gap, biased.final_error);
+  std::printf(
+      "circle R = 1.5 m, wedge: error over the last 10 s %.3g (observer gap %.3g); without the lane "
+      "feed-forward %.3g\n",
+      exact.final_error, exact.worst_observer_gap, biased.final_error);
 }
 
 }  // namespace

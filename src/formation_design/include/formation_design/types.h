@@ -130,12 +130,12 @@ struct FormationBasics
 /// (shape, curvature of an arc) (docs/observer_design.md, "Curved tracks").
 struct ControlMode
 {
-  std::string shape;       ///< the shape this mode is for; "" for every shape (the straight-path mode)
-  double curvature = 0.0;  ///< kappa [1/m] of the path the mode is linearised on
-  Matrix A;                ///< n x n (empty when the model block was not read)
-  std::vector<Matrix> B;   ///< per robot, n x 2, columns (v_bar_i, omega_i)
-  std::vector<Matrix> C;   ///< per robot, r x n, rows (theta_bar_i, h_1..h_k)
-  Matrix F;                ///< 2N x n, rows (v_bar_1, omega_1, v_bar_2, ...) (empty when not read)
+  std::string shape;                     ///< the shape this mode is for; "" for every shape (the straight-path mode)
+  double curvature = 0.0;                ///< kappa [1/m] of the path the mode is linearised on
+  Matrix A;                              ///< n x n (empty when the model block was not read)
+  std::vector<Matrix> B;                 ///< per robot, n x 2, columns (v_bar_i, omega_i)
+  std::vector<Matrix> C;                 ///< per robot, r x n, rows (theta_bar_i, h_1..h_k)
+  Matrix F;                              ///< 2N x n, rows (v_bar_1, omega_1, v_bar_2, ...) (empty when not read)
   std::vector<ObserverGains> observers;  ///< per robot
   Verification verification;
   /// Per robot: whether its block (B, C, observer, verification) was read. All true for a whole design.
@@ -155,10 +155,10 @@ struct Design : ControlMode
   PlatoonFunctions platoon_functions;
   std::vector<Shape> shapes;  ///< in file order
   Limits limits;
-  std::vector<std::string> states;   ///< names of S, n of them
+  std::vector<std::string> states;       ///< names of S, n of them
   std::vector<ControlMode> track_modes;  ///< modes 1..: one per (shape, arc curvature) of the track
-  ScenarioInfo scenario;      ///< parsed view of the scenario block
-  std::string scenario_yaml;  ///< the spec's `scenario` block, as YAML text ("" when absent)
+  ScenarioInfo scenario;                 ///< parsed view of the scenario block
+  std::string scenario_yaml;             ///< the spec's `scenario` block, as YAML text ("" when absent)
 
   int modeCount() const { return 1 + static_cast<int>(track_modes.size()); }
   /// Mode 0 is the design itself (straight path), 1.. the track modes; throws std::out_of_range.

@@ -638,8 +638,9 @@ bool lanesFeasible(const FormationSpec& spec, const Shape& shape, double kappa, 
   const double a = spec.nominal_speed;
   if (std::abs(kappa) * a > spec.limits.max_angular_speed)
   {
-    *reason = "the track's arcs (curvature " + formatNumber(kappa) + " 1/m) need a turn rate kappa a = " +
-              formatNumber(std::abs(kappa) * a) + " rad/s above limits.max_angular_speed";
+    *reason = "the track's arcs (curvature " + formatNumber(kappa) +
+              " 1/m) need a turn rate kappa a = " + formatNumber(std::abs(kappa) * a) +
+              " rad/s above limits.max_angular_speed";
     return false;
   }
   for (int j = 0; j < spec.numRobots(); ++j)
@@ -675,8 +676,9 @@ bool designTrackModes(const FormationSpec& spec, const Matrix& H, const DesignOp
   }
   if (spec.observer.method == ObserverMethod::GIVEN)
   {
-    return infeasible(out, "observer.method given describes straight-path observers only; a spec with "
-                           "scenario.track needs designed observers for its arcs (method auto, exact or approximate)");
+    return infeasible(out,
+                      "observer.method given describes straight-path observers only; a spec with "
+                      "scenario.track needs designed observers for its arcs (method auto, exact or approximate)");
   }
   const Track track = Track::build(*spec.scenario.track);
   for (const double kappa : track.curvatures())

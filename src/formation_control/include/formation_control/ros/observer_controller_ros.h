@@ -63,7 +63,7 @@ private:
   // A track: the robot's own lane and projection give its heading error and its nominal command.
   std::shared_ptr<const Track> track_;
   ArcLengthFollower own_arc_;
-  double nominal_speed_ = 0.0;      ///< a [m/s]
+  double nominal_speed_ = 0.0;  ///< a [m/s]
   Limits limits_;
   std::map<std::string, double> lanes_;  ///< this robot's lane q_i [m] in each shape
   std::string status_ = "waiting for the first broadcast";
