@@ -37,6 +37,7 @@ add_library(${PROJECT_NAME}_core
   src/core/parameter_rules.cpp
   src/core/platoon_broadcast.cpp
   src/core/platoon_functions.cpp
+  src/core/safety_layer.cpp
 )
 target_link_libraries(${PROJECT_NAME}_core ${formation_design_LIBRARIES} yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
@@ -94,7 +95,7 @@ install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINAT
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_${PROJECT_NAME}_core test/unit/test_broadcast.cpp test/unit/test_controller.cpp
-                   test/unit/test_design.cpp)
+                   test/unit/test_design.cpp test/unit/test_safety_layer.cpp)
   target_link_libraries(test_${PROJECT_NAME}_core ${PROJECT_NAME}_core)
   target_compile_definitions(test_${PROJECT_NAME}_core PRIVATE FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures")
   target_compile_options(test_${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})

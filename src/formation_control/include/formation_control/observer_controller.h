@@ -81,6 +81,11 @@ public:
   int measurementCount() const { return measurement_count_; }
   const std::string& robot() const { return robot_; }
 
+  /// Replaces the last step's applied input by `applied`, what a layer after the controller (the sonar safety
+  /// layer) actually sent: shifts z by Gamma L B_i (applied - u_step), as if the step had integrated it, and
+  /// makes it the acceleration limits' reference. Ignored before the first step and for a non-finite command.
+  void correctApplied(const VelocityCommand& applied);
+
 private:
   std::string robot_;
   int robot_count_;

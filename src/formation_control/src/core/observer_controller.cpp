@@ -139,6 +139,21 @@ void ObserverController::applyStateJump(const Vector& s_jump)
   z_.noalias() += gains_.L * s_jump;
 }
 
+void ObserverController::correctApplied(const VelocityCommand& applied)
+{
+  if (!std::isfinite(applied.linear) || !std::isfinite(applied.angular) || !initialized_)
+  {
+    return;
+  }
+  const VelocityCommand& integrated = limiter_.last();
+  if (gains_.order > 0 && zoh_.dt > 0.0)
+  {
+    const Eigen::Vector2d du(applied.linear - integrated.linear, applied.angular - integrated.angular);
+    z_.noalias() += zoh_.Gamma * (LB_ * du);
+  }
+  limiter_.reset(applied);
+}
+
 CentralizedController::CentralizedController(const Design& design)
   : F_(design.F), nominal_speed_(design.nominal_speed), limiters_(design.robotCount(), VelocityLimiter(design.limits))
 {}

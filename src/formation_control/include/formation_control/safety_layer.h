@@ -1,0 +1,102 @@
+// The sonar safety layer (docs/architecture.md, "Sonar safety layer"): between a robot's controller and its
+// cmd_vel, from the robot's own 8 sonar ranges only, it limits the forward speed so that the robot can always stop
+// before the nearest echo ahead (v <= sqrt(2 a (d - margin)), with the latency's travel), slows and turns away
+// from echoes close at a side, never reverses into what the rear sonars see, and holds the directions whose
+// sonars are stale. Plain C++17, no ROS; the ROS shell is formation_control/SafetyLayer.
+#ifndef FORMATION_CONTROL_SAFETY_LAYER_H
+#define FORMATION_CONTROL_SAFETY_LAYER_H
+
+#include "formation_control/observer_controller.h"
+
+#include <formation_design/amigobot.h>
+#include <formation_design/types.h>
+
+#include <array>
+#include <limits>
+#include <string>
+
+namespace formation_control
+{
+using formation_design::AMIGOBOT_SONAR_COUNT;
+using formation_design::SonarMount;
+
+/// One sonar's latest reading. REP 117: +Inf no echo within range, -Inf an echo closer than the minimum range;
+/// NaN (or any age not finite) counts as no valid reading.
+struct SonarReading
+{
+  double range = std::numeric_limits<double>::infinity();  ///< [m] from the transducer face
+  double age = std::numeric_limits<double>::infinity();    ///< [s] since it was measured (Inf: never)
+};
+using SonarReadings = std::array<SonarReading, AMIGOBOT_SONAR_COUNT>;
+
+/// Why the layer changed a command: bit flags, several at once.
+enum SafetyReason : unsigned
+{
+  SAFETY_NONE = 0,
+  SAFETY_OBSTACLE_AHEAD = 1u << 0,   ///< forward speed limited to stop before the nearest echo ahead
+  SAFETY_OBSTACLE_SIDE = 1u << 1,    ///< slowed and turned away from an echo close at a side
+  SAFETY_OBSTACLE_BEHIND = 1u << 2,  ///< reverse speed limited by the rear sonars
+  SAFETY_STALE_FRONT = 1u << 3,      ///< a forward-looking sonar is stale: no forward motion
+  SAFETY_STALE_REAR = 1u << 4,       ///< a rear sonar is stale: no reverse motion
+  SAFETY_INVALID_DEMAND = 1u << 5,   ///< the demand was not finite: stop
+  SAFETY_SPEED_LIMIT = 1u << 6,      ///< the demand exceeded the speed limits
+};
+
+/// "obstacle ahead, stale rear sonar" ("" for none).
+std::string describeReasons(unsigned reasons);
+
+struct SafetyConfig
+{
+  formation_design::Limits limits;  ///< the design's limits (speeds clamp the output)
+  double deceleration = 0.24;       ///< [m/s^2] braking assumed; at most limits.max_linear_acceleration
+  double margin = 0.1;              ///< [m] from the robot's surface to the echo when it has stopped
+  double latency = 0.1;             ///< [s] from an echo to the robot braking: control period plus actuation
+  double robot_radius = formation_design::AMIGOBOT_RADIUS;  ///< [m]
+  double corridor_margin = 0.05;    ///< [m] beyond the radius at each side: the swept path counted as ahead
+  double side_distance = 0.3;       ///< [m] surface clearance at a side below which the robot slows and turns away
+  double side_slowdown = 0.6;       ///< fraction of the forward speed taken off at zero side clearance
+  double side_turn_rate = 0.6;      ///< [rad/s] turn away at zero side clearance
+  double sonar_timeout = 0.5;       ///< [s] a sonar older than this is stale
+  double beam_width = 30.0 * M_PI / 180.0;  ///< [rad] full cone of each transducer
+  double rear_heading = 100.0 * M_PI / 180.0;  ///< [rad] transducers with |heading| above this guard reversing
+  std::array<SonarMount, AMIGOBOT_SONAR_COUNT> mounts = formation_design::amigobotSonarMounts();
+
+  /// "" when usable, else every problem, one a line, each naming the field, its value and the rule.
+  std::string validate() const;
+};
+
+struct SafetyOutput
+{
+  VelocityCommand command;        ///< what to apply
+  unsigned reasons = SAFETY_NONE;  ///< why it differs from the demand (SAFETY_NONE: it does not)
+  std::string text;               ///< the reasons in words, with the distances
+  double distance_ahead = std::numeric_limits<double>::infinity();   ///< [m] free travel ahead (surface)
+  double distance_behind = std::numeric_limits<double>::infinity();  ///< [m] free travel behind (surface)
+  double max_forward = 0.0;   ///< [m/s] forward speed allowed
+  double max_backward = 0.0;  ///< [m/s] reverse speed allowed (magnitude)
+  bool intervened() const { return reasons != SAFETY_NONE; }
+};
+
+class SafetyLayer
+{
+public:
+  /// Throws std::invalid_argument with SafetyConfig::validate()'s text when the configuration is unusable.
+  explicit SafetyLayer(const SafetyConfig& config);
+
+  /// The command to apply for `demand` given the sonar readings. `current_speed` [m/s] is the robot's speed
+  /// since the readings were taken (the last applied command): the distance travelled since each reading is
+  /// taken off. Never throws; non-finite inputs give a safe state.
+  SafetyOutput filter(const VelocityCommand& demand, const SonarReadings& readings, double current_speed) const;
+
+  /// v such that v * latency + v^2 / (2 deceleration) <= distance - margin (0 when there is no room).
+  double stoppingSpeed(double distance) const;
+
+  const SafetyConfig& config() const { return config_; }
+
+private:
+  SafetyConfig config_;
+};
+
+}  // namespace formation_control
+
+#endif  // FORMATION_CONTROL_SAFETY_LAYER_H

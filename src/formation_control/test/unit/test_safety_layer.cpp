@@ -1,0 +1,364 @@
+// The sonar safety layer (formation_control_core, no ROS) and the observer's correction by the applied input.
+#include "formation_control/design.h"
+#include "formation_control/observer_controller.h"
+#include "formation_control/safety_layer.h"
+
+#include <gtest/gtest.h>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+namespace formation_control
+{
+namespace
+{
+constexpr double INF = std::numeric_limits<double>::infinity();
+constexpr double NAN_VALUE = std::numeric_limits<double>::quiet_NaN();
+
+SonarReadings noEchoes()
+{
+  SonarReadings readings;
+  for (auto& r : readings)
+  {
+    r.range = INF;
+    r.age = 0.0;
+  }
+  return readings;
+}
+
+/// The reading each transducer would give of a wall perpendicular to the robot's heading at `distance` [m] from
+/// the centre, ahead (distance > 0) or behind (< 0): the nearest point of the wall inside its cone.
+SonarReadings wall(double distance, double beam_width = 30.0 * M_PI / 180.0)
+{
+  SonarReadings readings = noEchoes();
+  const auto mounts = formation_design::amigobotSonarMounts();
+  for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
+  {
+    const double gap = distance > 0.0 ? distance - mounts[k].x : mounts[k].x - distance;  // along the normal
+    const double normal = distance > 0.0 ? 0.0 : M_PI;
+    double off = std::abs(std::remainder(mounts[k].heading - normal, 2.0 * M_PI));
+    off = std::max(0.0, off - beam_width / 2.0);  // the ray closest to the normal
+    if (off < M_PI / 2.0 - 1e-6 && gap > 0.0)
+    {
+      readings[k].range = std::min(5.0, gap / std::cos(off));
+      readings[k].range = readings[k].range >= 5.0 ? INF : readings[k].range;
+    }
+  }
+  return readings;
+}
+
+SafetyConfig config(double max_speed = 1.0)
+{
+  SafetyConfig c;
+  c.limits.max_linear_speed = max_speed;
+  return c;
+}
+
+TEST(SafetyLayer, PassesTheDemandThroughWhenNothingIsNear)
+{
+  const SafetyLayer layer(config());
+  const SafetyOutput out = layer.filter({0.5, 0.2}, noEchoes(), 0.5);
+  EXPECT_FALSE(out.intervened());
+  EXPECT_DOUBLE_EQ(out.command.linear, 0.5);
+  EXPECT_DOUBLE_EQ(out.command.angular, 0.2);
+  EXPECT_EQ(out.text, "");
+}
+
+TEST(SafetyLayer, StoppingSpeedLeavesTheMarginAfterLatencyAndBraking)
+{
+  const SafetyConfig c = config();
+  const SafetyLayer layer(c);
+  for (double d : {0.2, 0.5, 1.0, 3.0})
+  {
+    const double v = layer.stoppingSpeed(d);
+    EXPECT_NEAR(v * c.latency + v * v / (2.0 * c.deceleration), std::max(0.0, d - c.margin), 1e-12) << d;
+  }
+  EXPECT_EQ(layer.stoppingSpeed(c.margin), 0.0);
+  EXPECT_EQ(layer.stoppingSpeed(-1.0), 0.0);
+  EXPECT_EQ(layer.stoppingSpeed(NAN_VALUE), 0.0);
+  EXPECT_EQ(layer.stoppingSpeed(INF), INF);
+}
+
+TEST(SafetyLayer, LimitsTheForwardSpeedBeforeAWallAhead)
+{
+  const SafetyLayer layer(config());
+  const SafetyOutput out = layer.filter({1.0, 0.0}, wall(1.0), 1.0);
+  EXPECT_TRUE(out.reasons & SAFETY_OBSTACLE_AHEAD) << out.text;
+  // The free travel is at most the true 1.0 - 0.18 m, and never far less (the cone's worst case).
+  EXPECT_LE(out.distance_ahead, 1.0 - 0.18 + 1e-9);
+  EXPECT_GT(out.distance_ahead, 0.6);
+  EXPECT_LT(out.command.linear, 1.0);
+  EXPECT_DOUBLE_EQ(out.command.linear, layer.stoppingSpeed(out.distance_ahead));
+  EXPECT_NE(out.text.find("obstacle ahead"), std::string::npos);
+  // Reversing away from the wall is untouched.
+  EXPECT_FALSE(layer.filter({-0.3, 0.0}, wall(1.0), 0.0).intervened());
+}
+
+TEST(SafetyLayer, TakesOffTheTravelSinceTheReading)
+{
+  const SafetyLayer layer(config());
+  SonarReadings readings = wall(2.0);
+  const double fresh = layer.filter({1.0, 0.0}, readings, 1.0).distance_ahead;
+  for (auto& r : readings)
+  {
+    r.age = 0.2;
+  }
+  EXPECT_NEAR(layer.filter({1.0, 0.0}, readings, 1.0).distance_ahead, fresh - 0.2, 1e-12);
+}
+
+/// A kinematic robot (the simulator's ramp at the acceleration limit) driven at `speed` towards a wall, sonar fired
+/// every 0.1 s, control at 20 Hz: where does it stop?
+double stopGap(double speed, double wall_distance, double sign)
+{
+  SafetyConfig c = config(std::max(1.0, speed));
+  const SafetyLayer layer(c);
+  double x = 0.0, v = 0.0, cmd = 0.0;
+  SonarReadings readings = noEchoes();
+  const double dt = 0.01;
+  for (int step = 0; step < 3000; ++step)
+  {
+    const double t = step * dt;
+    for (auto& r : readings)
+    {
+      r.age += dt;
+    }
+    if (step % 10 == 0)
+    {
+      const SonarReadings now = wall(sign * (wall_distance - sign * x));
+      for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
+      {
+        readings[k] = {now[k].range, 0.0};
+      }
+    }
+    if (step % 5 == 0)
+    {
+      cmd = layer.filter({sign * speed, 0.0}, readings, cmd).command.linear;
+    }
+    const double dv = std::clamp(cmd - v, -c.limits.max_linear_acceleration * dt, c.limits.max_linear_acceleration * dt);
+    x += (v + 0.5 * dv) * dt;
+    v += dv;
+    (void)t;
+  }
+  EXPECT_NEAR(v, 0.0, 1e-9);
+  return wall_distance - sign * x - c.robot_radius;  // surface to wall
+}
+
+TEST(SafetyLayer, AKinematicRobotAtTopSpeedStopsShortOfAWall)
+{
+  for (double speed : {0.75, 1.0})
+  {
+    const double gap = stopGap(speed, 4.0, 1.0);
+    std::cout << "kinematic robot at " << speed << " m/s towards a wall: stops " << gap << " m short" << std::endl;
+    EXPECT_GE(gap, 0.05) << speed;
+    EXPECT_LT(gap, 0.5) << speed;
+  }
+  const double reverse = stopGap(0.5, 3.0, -1.0);
+  std::cout << "kinematic robot reversing at 0.5 m/s towards a wall: stops " << reverse << " m short" << std::endl;
+  EXPECT_GE(reverse, 0.05);
+}
+
+TEST(SafetyLayer, SlowsAndTurnsAwayFromAnEchoCloseAtASide)
+{
+  const SafetyLayer layer(config());
+  SonarReadings left = noEchoes();
+  left[0].range = 0.1;  // the left transducer: something 0.1 m from its face
+  const SafetyOutput out = layer.filter({0.4, 0.0}, left, 0.4);
+  EXPECT_TRUE(out.reasons & SAFETY_OBSTACLE_SIDE) << out.text;
+  EXPECT_LT(out.command.linear, 0.4);
+  EXPECT_LT(out.command.angular, 0.0);  // away from the left: clockwise
+  SonarReadings right = noEchoes();
+  right[5].range = 0.1;
+  EXPECT_GT(layer.filter({0.4, 0.0}, right, 0.4).command.angular, 0.0);
+  // Turning in place is not touched.
+  EXPECT_FALSE(layer.filter({0.0, 0.5}, left, 0.0).intervened());
+}
+
+TEST(SafetyLayer, NeverReversesIntoWhatTheRearSonarsSee)
+{
+  const SafetyLayer layer(config());
+  const SafetyOutput near = layer.filter({-0.5, 0.0}, wall(-0.3), -0.5);
+  EXPECT_TRUE(near.reasons & SAFETY_OBSTACLE_BEHIND) << near.text;
+  EXPECT_DOUBLE_EQ(near.command.linear, 0.0);
+  const SafetyOutput far = layer.filter({-0.5, 0.0}, wall(-1.0), -0.5);
+  EXPECT_LT(far.command.linear, 0.0);
+  EXPECT_GT(far.command.linear, -0.5);
+  EXPECT_FALSE(layer.filter({0.5, 0.0}, wall(-0.3), 0.5).intervened());
+}
+
+TEST(SafetyLayer, StaleSonarsHoldTheDirectionTheyGuard)
+{
+  const SafetyLayer layer(config());
+  SonarReadings readings = noEchoes();
+  readings[2].age = 1.0;  // a front transducer older than the timeout
+  SafetyOutput out = layer.filter({0.5, 0.1}, readings, 0.5);
+  EXPECT_EQ(out.reasons, SAFETY_STALE_FRONT) << out.text;
+  EXPECT_EQ(out.command.linear, 0.0);
+  EXPECT_EQ(out.command.angular, 0.1);
+  EXPECT_NE(out.text.find("stale front sonar"), std::string::npos);
+  EXPECT_FALSE(layer.filter({-0.2, 0.0}, readings, 0.0).intervened());
+  readings = noEchoes();
+  readings[6].age = INF;  // never heard
+  out = layer.filter({-0.2, 0.0}, readings, 0.0);
+  EXPECT_EQ(out.reasons, SAFETY_STALE_REAR);
+  EXPECT_EQ(out.command.linear, 0.0);
+  EXPECT_FALSE(layer.filter({0.2, 0.0}, readings, 0.0).intervened());
+}
+
+TEST(SafetyLayer, NonFiniteInputsGiveASafeState)
+{
+  const SafetyLayer layer(config());
+  SafetyOutput out = layer.filter({NAN_VALUE, 0.0}, noEchoes(), 0.0);
+  EXPECT_EQ(out.reasons, SAFETY_INVALID_DEMAND);
+  EXPECT_EQ(out.command.linear, 0.0);
+  EXPECT_EQ(out.command.angular, 0.0);
+  out = layer.filter({0.1, INF}, noEchoes(), 0.0);
+  EXPECT_EQ(out.reasons, SAFETY_INVALID_DEMAND);
+  SonarReadings readings = noEchoes();
+  readings[3].range = NAN_VALUE;
+  out = layer.filter({0.3, 0.0}, readings, NAN_VALUE);
+  EXPECT_TRUE(out.reasons & SAFETY_STALE_FRONT);
+  EXPECT_EQ(out.command.linear, 0.0);
+  readings = noEchoes();
+  readings[3].range = -INF;  // closer than the minimum range
+  out = layer.filter({0.3, 0.0}, readings, 0.3);
+  EXPECT_TRUE(out.reasons & SAFETY_OBSTACLE_AHEAD);
+  EXPECT_EQ(out.command.linear, 0.0);
+  readings = noEchoes();
+  readings[1].age = NAN_VALUE;
+  EXPECT_TRUE(layer.filter({0.3, 0.0}, readings, 0.3).reasons & SAFETY_STALE_FRONT);
+}
+
+TEST(SafetyLayer, ClampsADemandBeyondTheLimits)
+{
+  const SafetyLayer layer(config(0.75));
+  const SafetyOutput out = layer.filter({2.0, -9.0}, noEchoes(), 0.0);
+  EXPECT_EQ(out.reasons, SAFETY_SPEED_LIMIT);
+  EXPECT_DOUBLE_EQ(out.command.linear, 0.75);
+  EXPECT_DOUBLE_EQ(out.command.angular, -config().limits.max_angular_speed);
+}
+
+TEST(SafetyLayer, ConfigurationProblemsAreNamed)
+{
+  SafetyConfig c = config();
+  c.deceleration = 0.5;  // above the 0.3 m/s^2 limit
+  c.margin = -0.1;
+  c.sonar_timeout = NAN_VALUE;
+  const std::string problems = c.validate();
+  EXPECT_NE(problems.find("deceleration = 0.5 must be"), std::string::npos) << problems;
+  EXPECT_NE(problems.find("margin = -0.1"), std::string::npos) << problems;
+  EXPECT_NE(problems.find("sonar_timeout"), std::string::npos) << problems;
+  EXPECT_THROW(SafetyLayer{c}, std::invalid_argument);
+  EXPECT_EQ(config().validate(), "");
+}
+
+TEST(SafetyLayer, DescribesEveryReason)
+{
+  EXPECT_EQ(describeReasons(SAFETY_NONE), "");
+  EXPECT_EQ(describeReasons(SAFETY_OBSTACLE_AHEAD | SAFETY_STALE_REAR), "obstacle ahead, stale rear sonar");
+}
+
+// ---- The observer integrates what the safety layer applied (ObserverController::correctApplied) ----
+
+Design paperDesign()
+{
+  Design design;
+  std::string error;
+  EXPECT_TRUE(loadDesignFile(std::string(FIXTURE_DIR) + "/paper_section4_p1.yaml", &design, &error)) << error;
+  return design;
+}
+
+TEST(CorrectApplied, OneStepMatchesTheReferenceIntegrationOfTheAppliedInput)
+{
+  const Design design = paperDesign();
+  ObserverController controller(design, 0);
+  const Vector s = (Vector(4) << 0.3, -0.2, 0.5, -0.4).finished();
+  const Vector y = design.C[0] * s;
+  const double dt = 0.05;
+  controller.resetApplied({design.nominal_speed, 0.0});
+  const ControllerStep step = controller.step(y, dt);
+  const VelocityCommand safety{step.applied.linear - 0.3, step.applied.angular + 0.2};
+  controller.correctApplied(safety);
+  ZohDiscretisation zoh;
+  zoh.compute(design.observers[0].E, dt);
+  const ObserverGains& g = design.observers[0];
+  const Eigen::Vector2d u(safety.linear - design.nominal_speed, safety.angular);
+  const Vector z0 = Vector::Constant(1, s(3));  // L pinv(C) y for this design
+  const Vector expected = zoh.Ad * z0 + zoh.Gamma * (g.L * design.B[0] * u + g.G * y);
+  EXPECT_NEAR((controller.observerState() - expected).norm(), 0.0, 1e-12);
+  // The acceleration limits now ramp from what was applied.
+  const ControllerStep next = controller.step(y, dt);
+  EXPECT_LE(std::abs(next.applied.linear - safety.linear), design.limits.max_linear_acceleration * dt + 1e-12);
+}
+
+TEST(CorrectApplied, IgnoredBeforeTheFirstStepAndForNonFiniteCommands)
+{
+  const Design design = paperDesign();
+  ObserverController controller(design, 0);
+  controller.correctApplied({1.0, 1.0});
+  EXPECT_EQ(controller.observerState().norm(), 0.0);
+  const Vector y = design.C[0] * Vector::Constant(4, 0.1);
+  controller.step(y, 0.05);
+  const Vector z = controller.observerState();
+  controller.correctApplied({NAN_VALUE, 0.0});
+  EXPECT_EQ((controller.observerState() - z).norm(), 0.0);
+}
+
+/// A closed loop on the linear plant in which robot 0's input is overridden for 2 s (a safety intervention): the
+/// observer with correctApplied follows the exact reference integration of the applied inputs to round-off, the
+/// observer without it drifts by the intervention.
+TEST(CorrectApplied, ObserverErrorStaysAtRoundOffWhileTheLayerIntervenes)
+{
+  const Design design = paperDesign();
+  const double dt = 0.05;
+  const ObserverGains& g = design.observers[0];
+  ZohDiscretisation zoh;
+  zoh.compute(g.E, dt);
+  const Matrix lb = g.L * design.B[0];
+  ObserverController corrected(design, 0), uncorrected(design, 0), other(design, 1);
+  // Plant: exact ZOH of S' = A S + B u.
+  const int n = design.stateCount();
+  Matrix aug = Matrix::Zero(n + 4, n + 4);
+  aug.topLeftCorner(n, n) = design.A * dt;
+  aug.block(0, n, n, 2) = design.B[0] * dt;
+  aug.block(0, n + 2, n, 2) = design.B[1] * dt;
+  const Matrix e = aug.exp();
+  const Matrix phi = e.topLeftCorner(n, n), gamma = e.topRightCorner(n, 4);
+  Vector s = (Vector(4) << 0.3, -0.2, 0.5, -0.4).finished();
+  Vector z_ref;
+  double worst_corrected = 0.0, worst_uncorrected = 0.0;
+  for (int k = 0; k < 200; ++k)
+  {
+    const Vector y0 = design.C[0] * s, y1 = design.C[1] * s;
+    if (k == 0)
+    {
+      z_ref = g.L * design.C[0].completeOrthogonalDecomposition().pseudoInverse() * y0;
+    }
+    const ControllerStep a = corrected.step(y0, dt);
+    uncorrected.step(y0, dt);
+    const ControllerStep b = other.step(y1, dt);
+    VelocityCommand applied = a.applied;
+    if (k >= 40 && k < 80)  // the layer slows the robot and turns it
+    {
+      applied.linear = std::min(applied.linear, 0.5 * design.nominal_speed);
+      applied.angular += 0.3;
+      corrected.correctApplied(applied);
+    }
+    const Eigen::Vector2d u0(applied.linear - design.nominal_speed, applied.angular);
+    z_ref = zoh.Ad * z_ref + zoh.Gamma * (lb * u0 + g.G * y0);
+    worst_corrected = std::max(worst_corrected, (corrected.observerState() - z_ref).norm());
+    worst_uncorrected = std::max(worst_uncorrected, (uncorrected.observerState() - z_ref).norm());
+    Vector u(4);
+    u << u0, b.applied.linear - design.nominal_speed, b.applied.angular;
+    s = phi * s + gamma * u;
+  }
+  std::cout << "observer deviation from the reference integration of the applied input: with correctApplied "
+            << worst_corrected << ", without " << worst_uncorrected << std::endl;
+  EXPECT_GT(worst_uncorrected, 1e-2);
+  EXPECT_LE(worst_corrected, 1e-6 * worst_uncorrected);
+}
+
+}  // namespace
+}  // namespace formation_control
