@@ -1,7 +1,7 @@
 <!-- A formation in simulation: designs the spec (or takes a design file), starts amigobot_sim with the spec's
      robots, initial poses, limits and world (scenario.world; world:= overrides it), the platoon broadcaster, one
-     observer controller per robot (or the centralised baseline), the formation sequencer, and optionally rviz and
-     a bag. Everything on sim time.
+     observer controller per robot (or the centralised baseline), one sonar safety layer per robot (safety:=true,
+     the default), the formation sequencer, and optionally rviz and a bag. Everything on sim time.
        roslaunch launch/sim_formation.launch scenario:=wedge3 mode:=decentralized rviz:=true
        roslaunch launch/sim_formation.launch spec:=/path/to/spec.yaml design:=/path/to/design.yaml -->
 <launch>
@@ -15,7 +15,10 @@
   <arg name="bag" default="/tmp/formation_$(arg scenario)_$(arg mode).bag" doc="bag path when record:=true"/>
   <arg name="rate_factor" default="1.0" doc="simulator speed: 1 real time, k times, 0 flat out"/>
   <arg name="odometry_noise" default="false"/>
-  <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar"/>
+  <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar (not with
+       safety:=true: the safety layer then holds every robot, its sonar being stale)"/>
+  <arg name="safety" default="true" doc="a sonar safety layer between each robot's controller and its cmd_vel
+       (docs/architecture.md, Sonar safety layer); false: the controllers drive cmd_vel directly"/>
   <arg name="world" default="" doc="world file overriding the spec's scenario.world; empty: the spec's world (none:
        an empty plane)"/>
   <arg name="seed" default="1"/>
@@ -46,7 +49,10 @@
        (subscribed by the simulator) and observer_state; the centralized controller only to the broadcast.
        Counting the broadcast's subscribers at its publisher also means the broadcaster is up. A publisher sees one
        connection per subscribing process (roscpp merges the subscriptions of one process), so the controllers,
-       all in the nodelet manager, count once on the broadcast; each one's own odom tells that it is there. -->
+       all in the nodelet manager, count once on the broadcast; each one's own odom tells that it is there.
+       With safety:=true each robot's safety layer (same manager) publishes cmd_vel (the simulator and the
+       listeners subscribe to it, as to the controller's without the layer) and safety_applied (its controller
+       subscribes), and subscribes to its sonar and, last, to safety_demand (the controller publishes it). -->
   <arg name="decentralized" value="$(eval mode == 'decentralized')"/>
   <arg name="relayed" value="$(eval broadcast_topic != '/platoon/state')"/>
   <arg name="wait_ground_truth" value="$(eval int(pose_source == 'ground_truth') + int(listeners))"/>
@@ -57,6 +63,7 @@
   <arg name="wait_state_fixed" value="$(eval 1 + (0 if broadcast_topic != '/platoon/state' else int(listeners)))"/>
   <arg name="wait_relayed" value="$(eval int(listeners) if broadcast_topic != '/platoon/state' else 0)"/>
   <arg name="wait_tf" value="$(eval int(pose_source == 'tf'))"/>
+  <arg name="wait_safety" value="$(eval int(safety))"/>
   <rosparam if="$(arg start_paused)" ns="/amigobot_sim" subst_value="true">
     start_paused: true
     start_timeout: $(arg start_timeout)
@@ -65,6 +72,8 @@
       odom: $(arg wait_odom)
       cmd_vel: $(arg wait_cmd_vel)
       observer_state: $(arg wait_observer_state)
+      safety_demand: $(arg wait_safety)
+      safety_applied: $(arg wait_safety)
   </rosparam>
   <rosparam if="$(eval start_paused and not relayed)" ns="/amigobot_sim" subst_value="true">
     wait_for_subscribers:
@@ -101,11 +110,16 @@
         args="load formation_control/FormationSequencer $(arg manager) --no-bond">
     <param name="run_schedule" value="$(arg run_schedule)"/>
   </node>
-  <group if="$(eval mode == 'decentralized' and spawn_controllers)">
+  <!-- One observer controller per robot (decentralized) and one safety layer per robot (safety), all in the
+       manager: spawn_controllers loads them from the design's robots. -->
+  <arg name="spawn_observers" value="$(eval mode == 'decentralized' and spawn_controllers)"/>
+  <group if="$(eval spawn_observers or safety)">
     <node pkg="formation_control" type="spawn_controllers" name="spawn_controllers" output="screen" required="true">
       <param name="manager" value="/$(arg manager)"/>
       <param name="rate" value="$(arg rate)"/>
       <param name="timeout" value="$(arg timeout)"/>
+      <param name="controllers" value="$(arg spawn_observers)"/>
+      <param name="safety" value="$(arg safety)"/>
     </node>
   </group>
   <group if="$(eval mode == 'centralized')">
@@ -113,6 +127,8 @@
           args="load formation_control/CentralizedController $(arg manager) --no-bond">
       <param name="rate" value="$(arg rate)"/>
       <param name="timeout" value="$(arg timeout)"/>
+      <param if="$(arg safety)" name="command_topic" value="safety_demand"/>
+      <param if="$(arg safety)" name="applied_topic" value="safety_applied"/>
     </node>
   </group>
 
@@ -121,5 +137,5 @@
        Not waited for: rosbag subscribes to regex matches only once the clock runs (it waits for a valid time);
        launch/main_job.launch records named topics and is waited for. -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|observer_state)'"/>
+        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|observer_state|safety_demand|safety_intervention_time)'"/>
 </launch>

@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs formation_design geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs tf2_ros
+  diagnostic_msgs formation_design geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs tf2 tf2_msgs tf2_ros
   visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -17,8 +17,8 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_msgs formation_design geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs
-    tf2_ros visualization_msgs
+  CATKIN_DEPENDS diagnostic_msgs formation_design geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs tf2
+    tf2_msgs tf2_ros visualization_msgs
   DEPENDS EIGEN3 YAML_CPP
 )
 
@@ -42,7 +42,7 @@ add_library(${PROJECT_NAME}_core
 target_link_libraries(${PROJECT_NAME}_core ${formation_design_LIBRARIES} yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
 
-# Thin ROS shell: the four components, as nodelets (one library) and as nodes (one small main each).
+# Thin ROS shell: the five components, as nodelets (one library) and as nodes (one small main each).
 add_library(${PROJECT_NAME}_ros
   src/ros/centralized_controller_ros.cpp
   src/ros/common.cpp
@@ -50,6 +50,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/nodelets.cpp
   src/ros/observer_controller_ros.cpp
   src/ros/platoon_broadcaster.cpp
+  src/ros/safety_layer_ros.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
@@ -144,12 +145,19 @@ if(CATKIN_ENABLE_TESTING)
     # EXCLUDE_FROM_ALL keeps it out of the plain build; `catkin_make tests` (what ctest runs after) must build it.
     add_dependencies(tests formation_checker)
     target_compile_options(formation_checker PRIVATE ${FC_WARNINGS})
-    foreach(spec line2 paper_section4 switch3 turn5 wedge3)
+    # Every spec of scenarios/ (the paper's published observers are not a formation), with the safety layer on.
+    file(GLOB FC_SCENARIOS CONFIGURE_DEPENDS RELATIVE "${PROJECT_SOURCE_DIR}/../../scenarios" "${PROJECT_SOURCE_DIR}/../../scenarios/*.yaml")
+    list(REMOVE_ITEM FC_SCENARIOS paper_section4_published_observers.yaml)
+    foreach(spec_file ${FC_SCENARIOS})
+      get_filename_component(spec ${spec_file} NAME_WE)
       foreach(mode centralized decentralized)
         add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode}
                     DEPENDENCIES formation_checker)
       endforeach()
     endforeach()
+    # Without the safety layer cross3's outer robots collide: the layer is what prevents it.
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 mode:=decentralized safety:=false
+                expect_collision:=true DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_kill.test DEPENDENCIES formation_checker)

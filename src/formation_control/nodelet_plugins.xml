@@ -16,6 +16,10 @@
          base_class_type="nodelet::Nodelet">
     <description>Runs the scenario's schedule of shapes and headings; a service switches by hand.</description>
   </class>
+  <class name="formation_control/SafetyLayer" type="formation_control::SafetyLayerNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>One robot's sonar safety layer: the controller's demand and the robot's sonar to cmd_vel.</description>
+  </class>
 </library>
 <library path="lib/libformation_control_bench">
   <class name="formation_control/LatencyProbe" type="formation_control::LatencyProbeNodelet"

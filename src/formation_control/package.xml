@@ -24,6 +24,7 @@
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
+  <depend>sensor_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_msgs</depend>

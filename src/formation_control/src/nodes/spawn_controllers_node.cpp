@@ -1,6 +1,9 @@
 // Loads one formation_control/ObserverController nodelet per robot of the design into a nodelet manager
 // (a launch file cannot loop over a spec's robots), as /<robot>/observer_controller with the given
 // rate and timeout, and unloads them when it shuts down. Exits non-zero if any of them fails to load.
+// With ~safety, also one formation_control/SafetyLayer per robot as /<robot>/safety_layer (its parameters from
+// ~safety_params), loaded first, and the controllers send their demand to it (~controllers: false loads only the
+// layers, for the centralised baseline).
 #include "formation_control/design.h"
 #include "formation_control/ros/common.h"
 
@@ -14,6 +17,8 @@ int main(int argc, char** argv)
   ros::NodeHandle nh, pnh("~");
   formation_control::Design design;
   std::string manager, type;
+  bool controllers = true, safety = false;
+  XmlRpc::XmlRpcValue safety_params;
   double rate = 20.0, timeout = 0.3, wait = 30.0;
   try
   {
@@ -28,7 +33,15 @@ int main(int argc, char** argv)
       params.fail("manager", "(the nodelet manager's name) is required");
     }
     type = params.text("type", "formation_control/ObserverController");
+    controllers = params.boolean("controllers", true);
+    safety = params.boolean("safety", false);
     params.throwIfAnyProblem();
+    if (pnh.hasParam("safety_params") && (!pnh.getParam("safety_params", safety_params) ||
+                                          safety_params.getType() != XmlRpc::XmlRpcValue::TypeStruct))
+    {
+      throw formation_control::ConfigurationError("parameter " + pnh.resolveName("safety_params") +
+                                                  " must be a dictionary of the safety layer's parameters");
+    }
   }
   catch (const formation_control::ConfigurationError& e)
   {
@@ -46,24 +59,57 @@ int main(int argc, char** argv)
     return 1;
   }
   std::vector<std::string> loaded;
-  for (const auto& robot : design.robots)
-  {
-    const std::string name = "/" + robot + "/observer_controller";
-    ros::param::set(name + "/robot", robot);
-    ros::param::set(name + "/rate", rate);
-    ros::param::set(name + "/timeout", timeout);
+  const auto load_one = [&](const std::string& name, const std::string& nodelet_type) {
     nodelet::NodeletLoad load;
     load.request.name = name;
-    load.request.type = type;
+    load.request.type = nodelet_type;
     if (!ros::service::call(load_name, load) || !load.response.success)
     {
-      ROS_FATAL_STREAM("spawn_controllers: loading " << type << " as " << name << " into " << manager
+      ROS_FATAL_STREAM("spawn_controllers: loading " << nodelet_type << " as " << name << " into " << manager
                                                      << " failed (see the manager's log for why)");
-      return 1;
+      return false;
     }
     loaded.push_back(name);
+    return true;
+  };
+  for (const auto& robot : design.robots)
+  {
+    if (safety)
+    {
+      const std::string name = "/" + robot + "/safety_layer";
+      if (safety_params.valid())
+      {
+        for (auto& entry : safety_params)
+        {
+          ros::param::set(name + "/" + entry.first, entry.second);
+        }
+      }
+      ros::param::set(name + "/robot", robot);
+      if (!load_one(name, "formation_control/SafetyLayer"))
+      {
+        return 1;
+      }
+    }
+    if (controllers)
+    {
+      const std::string name = "/" + robot + "/observer_controller";
+      ros::param::set(name + "/robot", robot);
+      ros::param::set(name + "/rate", rate);
+      ros::param::set(name + "/timeout", timeout);
+      if (safety)
+      {
+        ros::param::set(name + "/command_topic", std::string("safety_demand"));
+        ros::param::set(name + "/applied_topic", std::string("safety_applied"));
+      }
+      if (!load_one(name, type))
+      {
+        return 1;
+      }
+    }
   }
-  ROS_INFO_STREAM("spawn_controllers: " << loaded.size() << " observer controllers loaded into " << manager);
+  ROS_INFO_STREAM("spawn_controllers: " << loaded.size() << " nodelets loaded into " << manager << " ("
+                                        << (controllers ? "observer controllers" : "no controllers")
+                                        << (safety ? ", safety layers" : "") << ")");
   ros::spin();
   for (const auto& name : loaded)
   {

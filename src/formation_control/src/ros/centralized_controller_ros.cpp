@@ -5,6 +5,8 @@
 
 #include <geometry_msgs/Twist.h>
 
+#include <cmath>
+
 namespace formation_control
 {
 CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
@@ -14,15 +16,31 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   period_ = 1.0 / params.positiveNumber("rate", 20.0);
   timeout_ = params.positiveNumber("timeout", 0.3);
   const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
+  // With the sonar safety layers: each robot's demand goes to its layer, what it applied comes back.
+  const std::string command_topic = params.text("command_topic", "cmd_vel");
+  const std::string applied_topic = params.text("applied_topic", "");
   params.throwIfAnyProblem();
   controller_ = std::make_unique<CentralizedController>(design_);
   tracker_ = std::make_unique<BroadcastTracker>(design_, period_, timeout_);
   for (const auto& robot : design_.robots)
   {
-    cmd_pubs_.push_back(nh.advertise<geometry_msgs::Twist>(robot + "/cmd_vel", 1));
+    cmd_pubs_.push_back(nh.advertise<geometry_msgs::Twist>(robot + "/" + command_topic, 1));
     state_pubs_.push_back(nh.advertise<ObserverState>(robot + "/observer_state", 10));
   }
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  for (int i = 0; !applied_topic.empty() && i < design_.robotCount(); ++i)
+  {
+    // The limiter's reference is what the robot's safety layer applied.
+    applied_subs_.push_back(nh.subscribe<geometry_msgs::Twist>(
+        design_.robots[i] + "/" + applied_topic, 10,
+        [this, i](const geometry_msgs::Twist::ConstPtr& m) {
+          if (running_ && std::isfinite(m->linear.x) && std::isfinite(m->angular.z))
+          {
+            controller_->resetApplied(i, {m->linear.x, m->angular.z});
+          }
+        },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+  }
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &CentralizedControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());
   watchdog_ = nh.createTimer(ros::Duration(period_), &CentralizedControllerRos::onWatchdog, this);

@@ -28,6 +28,9 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   map_frame_ = params.text("map_frame", "map");
   odom_frame_ = params.text("odom_frame", robot_ + "/odom");
   const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
+  // With the sonar safety layer: the demand goes to it, and what it applied comes back for the observer.
+  const std::string command_topic = params.text("command_topic", "cmd_vel");
+  const std::string applied_topic = params.text("applied_topic", "");
   params.throwIfAnyProblem();
   // Only this robot's block of the design is parsed (the reader says so when the robot is not in it).
   Design design;
@@ -47,11 +50,16 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
                                          << timeout_ << " s, heading from odom + " << map_frame_ << " -> "
                                          << odom_frame_);
 
-  cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+  cmd_pub_ = nh.advertise<geometry_msgs::Twist>(command_topic, 1);
   state_pub_ = nh.advertise<ObserverState>("observer_state", 10);
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   odom_sub_ = nh.subscribe("odom", 5, &ObserverControllerRos::onOdom, this, ros::TransportHints().tcpNoDelay());
   tf_static_sub_ = nh.subscribe("/tf_static", 10, &ObserverControllerRos::onStaticTf, this);
+  if (!applied_topic.empty())
+  {
+    applied_sub_ = nh.subscribe(applied_topic, 10, &ObserverControllerRos::onApplied, this,
+                                ros::TransportHints().tcpNoDelay());
+  }
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &ObserverControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());
   watchdog_ = nh.createTimer(ros::Duration(period_), &ObserverControllerRos::onWatchdog, this);
@@ -141,6 +149,7 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   cmd.linear.x = step.applied.linear;
   cmd.angular.z = step.applied.angular;
   cmd_pub_.publish(cmd);
+  awaiting_applied_ = static_cast<bool>(applied_sub_);  // the safety layer answers this step with what it applied
   publishState(msg->header.stamp, y, step);
   reportStatus();
 }
@@ -171,6 +180,7 @@ void ObserverControllerRos::stop(const std::string& why)
     ROS_WARN_STREAM_THROTTLE(1.0, "observer_controller " << robot_ << ": stopping: " << why);
   }
   running_ = false;
+  awaiting_applied_ = false;
   status_ = why;
   tracker_->reset();  // the next valid broadcast starts a new run
   controller_->reset();
@@ -178,6 +188,16 @@ void ObserverControllerRos::stop(const std::string& why)
   ControllerStep zero;
   publishState(ros::Time::now(), Vector(), zero);
   reportStatus();
+}
+
+void ObserverControllerRos::onApplied(const geometry_msgs::Twist::ConstPtr& msg)
+{
+  // The answer to the last step (the layer answers every command in order; the next step is a period away).
+  if (awaiting_applied_ && running_)
+  {
+    controller_->correctApplied({msg->linear.x, msg->angular.z});
+  }
+  awaiting_applied_ = false;
 }
 
 void ObserverControllerRos::publishState(const ros::Time& stamp, const Vector& y, const ControllerStep& step)

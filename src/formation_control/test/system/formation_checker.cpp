@@ -17,6 +17,7 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/network.h>
 #include <ros/ros.h>
+#include <std_msgs/Float64.h>
 #include <std_msgs/UInt32.h>
 #include <xmlrpcpp/XmlRpcClient.h>
 
@@ -63,6 +64,7 @@ protected:
     pnh.param("stale_for", stale_for_, 2.0);
     pnh.param("kill_at", kill_at_, 20.0);
     pnh.param("kill_robot", kill_robot_, std::string("robot2"));
+    pnh.param("expect_collision", expect_collision_, false);
     const int n = design_.robotCount();
     poses_.resize(n);
     histories_.resize(n);
@@ -73,6 +75,7 @@ protected:
     first_zero_after_cut_.assign(n, -1.0);
     was_running_.assign(n, false);
     first_running_.assign(n, -1.0);
+    safety_time_.assign(n, -1.0);
     for (int i = 0; i < n; ++i)
     {
       const std::string& robot = design_.robots[i];
@@ -82,6 +85,12 @@ protected:
                                                    [this, i](const ObserverState::ConstPtr& m) { onState(i, m); }));
       subs_.push_back(nh_.subscribe<geometry_msgs::Twist>(
           robot + "/cmd_vel", 20, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmd(i, m); }));
+      // The sonar safety layer's cumulative intervention time (latched; absent without the layer).
+      subs_.push_back(nh_.subscribe<std_msgs::Float64>(robot + "/safety_intervention_time", 5,
+                                                       [this, i](const std_msgs::Float64::ConstPtr& m) {
+                                                         std::lock_guard<std::mutex> lock(mutex_);
+                                                         safety_time_[i] = m->data;
+                                                       }));
     }
     const bool relay = check_ == "stale";
     subs_.push_back(
@@ -352,6 +361,21 @@ protected:
     std::cout << std::fixed << std::setprecision(3) << "formation check '" << design_.name << "': " << windows_.size()
               << " windows, tolerance " << tolerance_ << ", settle_time " << settle_time_ << " s" << std::endl;
     ASSERT_FALSE(windows_.empty()) << "no broadcast with all ground-truth poses was seen";
+    std::cout << "  safety layer intervention time:";
+    for (std::size_t i = 0; i < safety_time_.size(); ++i)
+    {
+      std::cout << " " << design_.robots[i] << " "
+                << (safety_time_[i] < 0.0 ? std::string("(no layer)") : std::to_string(safety_time_[i]) + " s");
+    }
+    std::cout << std::endl;
+    if (expect_collision_)
+    {
+      // The run is meant to collide (e.g. cross3 without the safety layer): only that is judged.
+      std::cout << "  expecting a collision: collisions " << collisions_ << ", min centre distance "
+                << min_distance_seen_ << " m" << std::endl;
+      EXPECT_GT(collisions_, 0u) << "the run was expected to collide";
+      return;
+    }
     for (std::size_t k = 0; k < windows_.size(); ++k)
     {
       const Window& w = windows_[k];
@@ -430,6 +454,8 @@ protected:
   int commands_ = 0, limit_violations_ = 0;
   double cut_start_ = -1.0, resumed_at_ = -1.0, killed_at_ = -1.0, kill_reported_after_ = -1.0;
   bool stale_reported_ = false, moving_after_resume_ = false;
+  bool expect_collision_ = false;
+  std::vector<double> safety_time_;  ///< [s] per robot, from its safety layer (-1: none heard)
 };
 
 TEST_F(FormationChecker, Run)

@@ -39,6 +39,7 @@ private:
   bool running_ = false;
   std::string status_ = "waiting for the first broadcast";
   uint32_t event_id_ = 0;
+  std::vector<ros::Subscriber> applied_subs_;  ///< ~applied_topic: what each robot's safety layer applied
 };
 
 }  // namespace formation_control

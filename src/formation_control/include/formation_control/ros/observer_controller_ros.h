@@ -7,6 +7,7 @@
 #include "formation_control/broadcast_tracker.h"
 #include "formation_control/observer_controller.h"
 
+#include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <tf2_msgs/TFMessage.h>
@@ -57,6 +58,10 @@ private:
   bool have_map_offset_ = false;
   double map_offset_yaw_ = 0.0;  ///< yaw of map -> odom [rad]
   std::string status_ = "waiting for the first broadcast";
+  /// The sonar safety layer (~applied_topic): what it applied replaces the last step's input in the observer.
+  void onApplied(const geometry_msgs::Twist::ConstPtr& msg);
+  ros::Subscriber applied_sub_;
+  bool awaiting_applied_ = false;
 };
 
 }  // namespace formation_control

@@ -1,0 +1,181 @@
+#include "formation_control/ros/safety_layer_ros.h"
+
+#include "formation_control/ros/common.h"
+
+#include <std_msgs/Float64.h>
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace formation_control
+{
+namespace
+{
+std::string lastName(const std::string& ns)
+{
+  const auto slash = ns.find_last_of('/');
+  return slash == std::string::npos ? ns : ns.substr(slash + 1);
+}
+
+std::string fixed(double value, int digits = 3)
+{
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << value;
+  return out.str();
+}
+}  // namespace
+
+SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+{
+  ParameterReader params(pnh);
+  robot_ = params.text("robot", lastName(nh.getNamespace()));
+  Design design;
+  try
+  {
+    design = loadDesignParameter(pnh, ReadOptions::robotOnly(robot_));
+  }
+  catch (const ConfigurationError& e)
+  {
+    throw ConfigurationError(std::string(e.what()) + " [robot from parameter ~robot, default: the namespace]");
+  }
+  SafetyConfig config;
+  config.limits = design.limits;
+  config.deceleration = params.positiveNumber("deceleration", 0.8 * design.limits.max_linear_acceleration);
+  config.margin = params.number("margin", config.margin);
+  config.latency = params.number("latency", config.latency);
+  config.corridor_margin = params.number("corridor_margin", config.corridor_margin);
+  config.side_distance = params.positiveNumber("side_distance", config.side_distance);
+  config.side_slowdown = params.number("side_slowdown", config.side_slowdown);
+  config.side_turn_rate = params.number("side_turn_rate", config.side_turn_rate);
+  config.sonar_timeout = params.positiveNumber("sonar_timeout", config.sonar_timeout);
+  config.beam_width = params.positiveNumber("beam_width_deg", 30.0) * M_PI / 180.0;
+  const std::string demand_topic = params.text("demand_topic", "safety_demand");
+  const std::string applied_topic = params.text("applied_topic", "safety_applied");
+  const std::string command_topic = params.text("command_topic", "cmd_vel");
+  const std::string sonar_prefix = params.text("sonar_prefix", "sonar/");
+  max_gap_ = params.positiveNumber("max_gap", 0.2);
+  // The core's rules (deceleration within the limits, ranges of each value), each with the parameter's name.
+  std::istringstream problems(config.validate());
+  for (std::string line; std::getline(problems, line);)
+  {
+    const auto space = line.find(' ');
+    params.fail(line.substr(0, space), line.substr(line.find("must")));
+  }
+  params.throwIfAnyProblem();
+  layer_ = std::make_unique<SafetyLayer>(config);
+
+  stamps_.assign(AMIGOBOT_SONAR_COUNT, -1.0);
+  cmd_pub_ = nh.advertise<geometry_msgs::Twist>(command_topic, 1);
+  applied_pub_ = nh.advertise<geometry_msgs::Twist>(applied_topic, 10);
+  time_pub_ = nh.advertise<std_msgs::Float64>("safety_intervention_time", 1, true);
+  diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
+  {
+    sonar_subs_.push_back(nh.subscribe<sensor_msgs::Range>(
+        sonar_prefix + std::to_string(k), 5, [this, k](const sensor_msgs::Range::ConstPtr& m) { onSonar(k, m); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+  }
+  // Last: a connected demand means the sonar subscriptions exist (the simulator's start gate counts it).
+  demand_sub_ = nh.subscribe(demand_topic, 10, &SafetyLayerRos::onDemand, this, ros::TransportHints().tcpNoDelay());
+  report_timer_ = nh.createTimer(ros::Duration(1.0), &SafetyLayerRos::onReport, this);
+  ROS_INFO_STREAM("safety_layer " << robot_ << ": deceleration " << config.deceleration << " m/s^2, margin "
+                                  << config.margin << " m, latency " << config.latency << " s, side_distance "
+                                  << config.side_distance << " m, sonar_timeout " << config.sonar_timeout << " s; "
+                                  << demand_sub_.getTopic() << " -> " << cmd_pub_.getTopic() << " (applied on "
+                                  << applied_pub_.getTopic() << ")");
+  std_msgs::Float64 zero;
+  time_pub_.publish(zero);
+}
+
+void SafetyLayerRos::onSonar(int k, const sensor_msgs::Range::ConstPtr& msg)
+{
+  readings_[k].range = msg->range;
+  const double stamp = msg->header.stamp.toSec();
+  stamps_[k] = stamp > 0.0 ? stamp : ros::Time::now().toSec();
+}
+
+void SafetyLayerRos::onDemand(const geometry_msgs::Twist::ConstPtr& msg)
+{
+  const ros::Time now_time = ros::Time::now();
+  const double now = now_time.toSec();
+  SonarReadings readings = readings_;
+  for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
+  {
+    readings[k].age = stamps_[k] < 0.0 ? std::numeric_limits<double>::infinity() : std::max(0.0, now - stamps_[k]);
+  }
+  const SafetyOutput out = layer_->filter({msg->linear.x, msg->angular.z}, readings, last_applied_.linear);
+  // Time in effect of the previous command: counted as intervention time when it was an intervention.
+  if (last_demand_time_ >= 0.0 && last_.intervened())
+  {
+    total_time_ += std::min(max_gap_, std::max(0.0, now - last_demand_time_));
+  }
+  last_demand_time_ = now;
+  last_ = out;
+  last_applied_ = out.command;
+  geometry_msgs::Twist cmd;
+  cmd.linear.x = out.command.linear;
+  cmd.angular.z = out.command.angular;
+  cmd_pub_.publish(cmd);
+  applied_pub_.publish(cmd);
+  if (out.intervened() && !intervening_)
+  {
+    intervening_ = true;
+    ++episodes_;
+    episode_start_ = now;
+    episode_reasons_ = out.reasons;
+    episode_text_ = out.text;
+    ROS_INFO_STREAM("safety_layer " << robot_ << ": intervening at t = " << fixed(now) << " s: " << out.text);
+    publishReport(now_time);
+  }
+  else if (out.intervened())
+  {
+    episode_reasons_ |= out.reasons;
+  }
+  else if (intervening_)
+  {
+    intervening_ = false;
+    ROS_INFO_STREAM("safety_layer " << robot_ << ": intervened for " << fixed(now - episode_start_) << " s from t = "
+                                    << fixed(episode_start_) << " s (" << describeReasons(episode_reasons_)
+                                    << "); total " << fixed(total_time_) << " s");
+    publishReport(now_time);
+  }
+}
+
+void SafetyLayerRos::onReport(const ros::TimerEvent&)
+{
+  publishReport(ros::Time::now());
+}
+
+void SafetyLayerRos::publishReport(const ros::Time& now)
+{
+  std_msgs::Float64 total;
+  total.data = total_time_;
+  time_pub_.publish(total);
+  std::string message;
+  unsigned char level = diagnostic_msgs::DiagnosticStatus::OK;
+  if (intervening_)
+  {
+    level = diagnostic_msgs::DiagnosticStatus::WARN;
+    message = "intervening since t = " + fixed(episode_start_) + " s (" +
+              fixed(now.toSec() - episode_start_) + " s): " + last_.text;
+  }
+  else
+  {
+    message = episodes_ == 0 ? "not intervened" :
+                               "not intervening; " + std::to_string(episodes_) + " interventions, " +
+                                   fixed(total_time_) + " s in total";
+  }
+  publishDiagnostic(diagnostics_pub_, "formation_control: " + robot_ + " safety layer", robot_, level, message,
+                    {{"intervening", intervening_ ? "true" : "false"},
+                     {"episode_start", intervening_ ? fixed(episode_start_) : ""},
+                     {"episode_duration", intervening_ ? fixed(now.toSec() - episode_start_) : "0"},
+                     {"episode_reasons", intervening_ ? describeReasons(episode_reasons_) : ""},
+                     {"episodes", std::to_string(episodes_)},
+                     {"intervention_time_total", fixed(total_time_)},
+                     {"distance_ahead", fixed(last_.distance_ahead)},
+                     {"distance_behind", fixed(last_.distance_behind)},
+                     {"max_forward_speed", fixed(last_.max_forward)}});
+}
+
+}  // namespace formation_control
