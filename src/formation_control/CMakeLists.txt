@@ -121,6 +121,21 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_parameter_types ${${PROJECT_NAME}_EXPORTED_TARGETS} observer_controller)
   target_compile_options(test_parameter_types PRIVATE ${FC_WARNINGS})
 
+  # The sonar safety layer in the simulator: a robot at a wall ahead at top speed (1.0 and 0.75 m/s), one reversing
+  # at a wall, two head-on (test/rostest/safety_stop.test).
+  if(EXISTS "${PROJECT_SOURCE_DIR}/../amigobot_sim/package.xml"
+     AND EXISTS "${PROJECT_SOURCE_DIR}/../observer_design/src/cli/design_formation_main.cpp")
+    catkin_add_executable_with_gtest(test_safety_stop test/rostest/test_safety_stop.cpp EXCLUDE_FROM_ALL)
+    target_link_libraries(test_safety_stop ${catkin_LIBRARIES})
+    add_dependencies(test_safety_stop ${${PROJECT_NAME}_EXPORTED_TARGETS} ${PROJECT_NAME}_ros)
+    add_dependencies(tests test_safety_stop)
+    target_compile_options(test_safety_stop PRIVATE ${FC_WARNINGS})
+    add_rostest(test/rostest/safety_stop.test ARGS case:=wall speed:=1.0 DEPENDENCIES test_safety_stop)
+    add_rostest(test/rostest/safety_stop.test ARGS case:=wall speed:=0.75 DEPENDENCIES test_safety_stop)
+    add_rostest(test/rostest/safety_stop.test ARGS case:=headon speed:=0.75 DEPENDENCIES test_safety_stop)
+    add_rostest(test/rostest/safety_stop.test ARGS case:=headon speed:=1.0 DEPENDENCIES test_safety_stop)
+  endif()
+
   # System rostests of the workspace (test/ at the repository root, not a package): the formations in
   # amigobot_sim, designed at launch by observer_design's design_formation. Registered only when those
   # packages are in the workspace.

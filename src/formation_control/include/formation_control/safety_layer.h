@@ -26,6 +26,8 @@ struct SonarReading
 {
   double range = std::numeric_limits<double>::infinity();  ///< [m] from the transducer face
   double age = std::numeric_limits<double>::infinity();    ///< [s] since it was measured (Inf: never)
+  /// [m/s] rate at which the range shrinks, from this transducer's last two readings (NaN: unknown).
+  double closing_speed = std::numeric_limits<double>::quiet_NaN();
 };
 using SonarReadings = std::array<SonarReading, AMIGOBOT_SONAR_COUNT>;
 
@@ -59,6 +61,9 @@ struct SafetyConfig
   double sonar_timeout = 0.5;       ///< [s] a sonar older than this is stale
   double beam_width = 30.0 * M_PI / 180.0;  ///< [rad] full cone of each transducer
   double rear_heading = 100.0 * M_PI / 180.0;  ///< [rad] transducers with |heading| above this guard reversing
+  /// [m/s] an echo ahead that closes faster than the robot's own motion explains by more than this is a moving
+  /// obstacle (another robot): the gap is shared, the robot stops within half of it (the other brakes too).
+  double approach_threshold = 0.1;
   std::array<SonarMount, AMIGOBOT_SONAR_COUNT> mounts = formation_design::amigobotSonarMounts();
 
   /// "" when usable, else every problem, one a line, each naming the field, its value and the rule.

@@ -71,6 +71,7 @@ std::string SafetyConfig::validate() const
   rule(out, finite_non_negative(side_turn_rate), "side_turn_rate", side_turn_rate, "finite and >= 0 [rad/s]");
   rule(out, finite_positive(sonar_timeout), "sonar_timeout", sonar_timeout, "finite and > 0 [s]");
   rule(out, finite_positive(beam_width) && beam_width < M_PI, "beam_width", beam_width, "in (0, pi) rad");
+  rule(out, finite_non_negative(approach_threshold), "approach_threshold", approach_threshold, "finite and >= 0 [m/s]");
   rule(out, std::isfinite(rear_heading) && rear_heading > 0.0 && rear_heading < M_PI, "rear_heading", rear_heading,
        "in (0, pi) rad");
   for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
@@ -129,7 +130,7 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
   // Unknown speed: assume the fastest for the travel since each reading.
   const double speed = std::isfinite(current_speed) ? current_speed : c.limits.max_linear_speed;
   const double corridor = c.robot_radius + c.corridor_margin;
-  bool stale_front = false, stale_rear = false;
+  bool stale_front = false, stale_rear = false, approaching_ahead = false;
   double ahead = INF, behind = INF, press_left = 0.0, press_right = 0.0;
   for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
   {
@@ -147,7 +148,13 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
     }
     const double range = std::max(0.0, r.range);  // -Inf: closer than the minimum range
     // Travel towards the echo since it was measured.
-    const double travelled = (rear ? std::max(0.0, -speed) : std::max(0.0, speed)) * r.age;
+    const double own = rear ? std::max(0.0, -speed) : std::max(0.0, speed);
+    const double travelled = own * r.age;
+    // An obstacle moving towards the robot (faster than its own motion explains): it travels too, and shares the gap.
+    const double approach = r.closing_speed - own * std::abs(std::cos(m.heading));
+    const bool approaching = std::isfinite(approach) && approach > c.approach_threshold;
+    const double share = approaching ? 0.5 : 1.0;
+    const double other = approaching ? approach * r.age : 0.0;
     for (int s = 0; s < BEAM_SAMPLES; ++s)
     {
       const double angle = m.heading + c.beam_width * (static_cast<double>(s) / (BEAM_SAMPLES - 1) - 0.5);
@@ -156,13 +163,14 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
       if (rear)
       {
         // The rear sonars do not see straight behind: any echo they see may lie on the reverse path.
-        behind = std::min(behind, -px - c.robot_radius - travelled);
+        behind = std::min(behind, share * (-px - c.robot_radius - travelled - other));
         continue;
       }
       // In the swept path (a point beside the robot in the corridor's margin is at a side, not ahead).
       if (px > 0.0 && std::abs(py) < corridor && (std::abs(py) < c.robot_radius || px > c.robot_radius))
       {
-        ahead = std::min(ahead, px - c.robot_radius - travelled);
+        ahead = std::min(ahead, share * (px - c.robot_radius - travelled - other));
+        approaching_ahead = approaching_ahead || approaching;
       }
       else if (px > -c.robot_radius)
       {
@@ -213,8 +221,9 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
     else
     {
       out.reasons |= SAFETY_OBSTACLE_AHEAD;
-      say("obstacle ahead, " + number(ahead) + " m to stop: forward speed limited to " + number(out.max_forward) +
-          " m/s");
+      say(std::string(approaching_ahead ? "approaching obstacle ahead, " : "obstacle ahead, ") + number(ahead) +
+          " m to stop" + (approaching_ahead ? " (half the gap)" : "") + ": forward speed limited to " +
+          number(out.max_forward) + " m/s");
     }
     v = out.max_forward;
   }

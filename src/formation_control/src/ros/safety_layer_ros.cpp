@@ -50,6 +50,8 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   config.side_turn_rate = params.number("side_turn_rate", config.side_turn_rate);
   config.sonar_timeout = params.positiveNumber("sonar_timeout", config.sonar_timeout);
   config.beam_width = params.positiveNumber("beam_width_deg", 30.0) * M_PI / 180.0;
+  config.approach_threshold = params.number("approach_threshold", config.approach_threshold);
+  max_rate_gap_ = params.positiveNumber("max_rate_gap", 0.35);
   const std::string demand_topic = params.text("demand_topic", "safety_demand");
   const std::string applied_topic = params.text("applied_topic", "safety_applied");
   const std::string command_topic = params.text("command_topic", "cmd_vel");
@@ -90,9 +92,16 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
 
 void SafetyLayerRos::onSonar(int k, const sensor_msgs::Range::ConstPtr& msg)
 {
-  readings_[k].range = msg->range;
-  const double stamp = msg->header.stamp.toSec();
-  stamps_[k] = stamp > 0.0 ? stamp : ros::Time::now().toSec();
+  const double stamp = msg->header.stamp.toSec() > 0.0 ? msg->header.stamp.toSec() : ros::Time::now().toSec();
+  const double previous = readings_[k].range, dt = stamp - stamps_[k];
+  const double range = msg->range;
+  // The range rate from this transducer's last two readings (a moving obstacle; unknown across a gap).
+  readings_[k].closing_speed = stamps_[k] >= 0.0 && dt > 0.0 && dt <= max_rate_gap_ && std::isfinite(previous) &&
+                                       std::isfinite(range) ?
+                                   (previous - range) / dt :
+                                   std::numeric_limits<double>::quiet_NaN();
+  readings_[k].range = range;
+  stamps_[k] = stamp;
 }
 
 void SafetyLayerRos::onDemand(const geometry_msgs::Twist::ConstPtr& msg)

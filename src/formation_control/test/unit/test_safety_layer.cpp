@@ -109,6 +109,25 @@ TEST(SafetyLayer, TakesOffTheTravelSinceTheReading)
   EXPECT_NEAR(layer.filter({1.0, 0.0}, readings, 1.0).distance_ahead, fresh - 0.2, 1e-12);
 }
 
+TEST(SafetyLayer, AnApproachingObstacleSharesTheGap)
+{
+  const SafetyLayer layer(config());
+  SonarReadings readings = wall(3.0);
+  const SafetyOutput still = layer.filter({1.0, 0.0}, readings, 0.5);
+  for (auto& r : readings)
+  {
+    r.closing_speed = r.range < INF ? 1.5 : NAN_VALUE;  // closing at 1.5 m/s while the robot does 0.5
+  }
+  const SafetyOutput moving = layer.filter({1.0, 0.0}, readings, 0.5);
+  EXPECT_NEAR(moving.distance_ahead, 0.5 * still.distance_ahead, 1e-12);
+  EXPECT_NE(moving.text.find("approaching obstacle ahead"), std::string::npos) << moving.text;
+  for (auto& r : readings)
+  {
+    r.closing_speed = 0.5;  // only the robot's own motion
+  }
+  EXPECT_NEAR(layer.filter({1.0, 0.0}, readings, 0.5).distance_ahead, still.distance_ahead, 1e-12);
+}
+
 /// A kinematic robot (the simulator's ramp at the acceleration limit) driven at `speed` towards a wall, sonar fired
 /// every 0.1 s, control at 20 Hz: where does it stop?
 double stopGap(double speed, double wall_distance, double sign)

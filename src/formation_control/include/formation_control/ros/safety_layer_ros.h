@@ -42,6 +42,7 @@ private:
   SafetyOutput last_;
   double last_demand_time_ = -1.0;  ///< [s]
   double max_gap_ = 0.2;            ///< [s] longest gap between demands counted as intervention time
+  double max_rate_gap_ = 0.35;      ///< [s] longest gap between two readings that gives a range rate
   double total_time_ = 0.0;         ///< [s] cumulative intervention time
   int episodes_ = 0;
   bool intervening_ = false;
