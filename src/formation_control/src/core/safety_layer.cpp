@@ -69,6 +69,9 @@ std::string SafetyConfig::validate() const
   rule(out, finite_positive(side_distance), "side_distance", side_distance, "finite and > 0 [m]");
   rule(out, finite_non_negative(side_slowdown) && side_slowdown <= 1.0, "side_slowdown", side_slowdown, "in [0, 1]");
   rule(out, finite_non_negative(side_turn_rate), "side_turn_rate", side_turn_rate, "finite and >= 0 [rad/s]");
+  rule(out, finite_non_negative(ahead_turn_distance), "ahead_turn_distance", ahead_turn_distance,
+       "finite and >= 0 [m]");
+  rule(out, finite_non_negative(ahead_turn_rate), "ahead_turn_rate", ahead_turn_rate, "finite and >= 0 [rad/s]");
   rule(out, finite_positive(sonar_timeout), "sonar_timeout", sonar_timeout, "finite and > 0 [s]");
   rule(out, finite_positive(beam_width) && beam_width < M_PI, "beam_width", beam_width, "in (0, pi) rad");
   rule(out, finite_non_negative(approach_threshold), "approach_threshold", approach_threshold, "finite and >= 0 [m/s]");
@@ -209,6 +212,18 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
           number(v_side) + " m/s, turning " + number(w_side - w) + " rad/s away");
       v = v_side;
       w = w_side;
+    }
+  }
+  if (v > 0.0 && c.ahead_turn_rate > 0.0 && ahead < c.ahead_turn_distance && !stale_front)
+  {
+    const double pressure = std::clamp(1.0 - ahead / c.ahead_turn_distance, 0.0, 1.0);
+    const double w_right = std::clamp(w - c.ahead_turn_rate * pressure, -c.limits.max_angular_speed,
+                                      c.limits.max_angular_speed);
+    if (w_right != w)
+    {
+      out.reasons |= SAFETY_OBSTACLE_AHEAD;
+      say("obstacle ahead at " + number(ahead) + " m: keeping right, turning " + number(w_right - w) + " rad/s");
+      w = w_right;
     }
   }
   if (v > out.max_forward)

@@ -48,6 +48,8 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   config.side_distance = params.positiveNumber("side_distance", config.side_distance);
   config.side_slowdown = params.number("side_slowdown", config.side_slowdown);
   config.side_turn_rate = params.number("side_turn_rate", config.side_turn_rate);
+  config.ahead_turn_distance = params.number("ahead_turn_distance", config.ahead_turn_distance);
+  config.ahead_turn_rate = params.number("ahead_turn_rate", config.ahead_turn_rate);
   config.sonar_timeout = params.positiveNumber("sonar_timeout", config.sonar_timeout);
   config.beam_width = params.positiveNumber("beam_width_deg", 30.0) * M_PI / 180.0;
   config.approach_threshold = params.number("approach_threshold", config.approach_threshold);

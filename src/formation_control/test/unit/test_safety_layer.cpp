@@ -54,7 +54,19 @@ SafetyConfig config(double max_speed = 1.0)
 {
   SafetyConfig c;
   c.limits.max_linear_speed = max_speed;
+  c.ahead_turn_rate = 0.0;  // keep-right has its own test
   return c;
+}
+
+TEST(SafetyLayer, KeepsRightBeforeAnObstacleAhead)
+{
+  SafetyConfig c = config();
+  c.ahead_turn_rate = 0.5;
+  const SafetyLayer layer(c);
+  const SafetyOutput out = layer.filter({0.3, 0.0}, wall(0.4), 0.3);
+  EXPECT_LT(out.command.angular, 0.0) << out.text;
+  EXPECT_NE(out.text.find("keeping right"), std::string::npos) << out.text;
+  EXPECT_FALSE(layer.filter({0.3, 0.0}, wall(3.0), 0.3).command.angular < 0.0);
 }
 
 TEST(SafetyLayer, PassesTheDemandThroughWhenNothingIsNear)
