@@ -20,6 +20,8 @@
   <arg name="robot1_address" default="localhost"/>
   <arg name="robot2_address" default="localhost"/>
   <arg name="env_loader" default="/opt/formation_ws/devel/env.sh" doc="env script on the robots' machines"/>
+  <arg name="safety" default="true" doc="a sonar safety layer on every robot (docs/architecture.md); false: the
+       controllers drive cmd_vel directly"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/formation_hw_$(arg scenario).bag"/>
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
@@ -47,6 +49,8 @@
         name="centralized_controller" output="screen" required="true">
     <param name="rate" value="$(arg rate)"/>
     <param name="timeout" value="$(arg timeout)"/>
+    <param if="$(arg safety)" name="command_topic" value="safety_demand"/>
+    <param if="$(arg safety)" name="applied_topic" value="safety_applied"/>
   </node>
 
   <include file="$(dirname)/robot_formation.launch">
@@ -57,6 +61,7 @@
     <arg name="controller" value="$(eval mode == 'decentralized')"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="timeout" value="$(arg timeout)"/>
+    <arg name="safety" value="$(arg safety)"/>
   </include>
   <include file="$(dirname)/robot_formation.launch">
     <arg name="robot" value="$(arg robot2)"/>
@@ -66,8 +71,9 @@
     <arg name="controller" value="$(eval mode == 'decentralized')"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="timeout" value="$(arg timeout)"/>
+    <arg name="safety" value="$(arg safety)"/>
   </include>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(odom|cmd_vel|observer_state|battery)'"/>
+        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(odom|cmd_vel|observer_state|battery|safety_demand|safety_intervention_time)'"/>
 </launch>

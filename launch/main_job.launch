@@ -1,5 +1,5 @@
 <!-- One run of the main job (scripts/main_job.sh): the formation in simulation (launch/sim_formation.launch:
-     headless, no sonar) and the recorder. The simulator starts paused and counts the recorder among the nodes it
+     headless, sonar only for the safety layer) and the recorder. The simulator starts paused and counts the recorder among the nodes it
      waits for (listeners:=1: it subscribes to every robot's ground_truth, cmd_vel and observer_state and to the
      broadcast), so the bag holds the run from t = 0. The recorder is required and stops itself after `duration` s
      of sim time (rosbag counts ros::Time, i.e. /clock), which ends the launch with the bag closed.
@@ -17,6 +17,7 @@
   <arg name="duration" doc="[s] of simulated time to record"/>
   <arg name="robot_topics" doc="every robot's ground_truth, cmd_vel and observer_state topics"/>
   <arg name="start_timeout" default="120" doc="[s] wall for every node to come up before the run fails"/>
+  <arg name="safety" default="true" doc="the sonar safety layer (sonar on)"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="/platoon_broadcaster/robot_radius" value="$(arg marker_radius)"/>
@@ -26,7 +27,8 @@
     <arg name="mode" value="$(arg mode)"/>
     <arg name="pose_source" value="$(arg pose_source)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/>
-    <arg name="sonar_rate" value="0"/>
+    <arg name="sonar_rate" value="$(eval 10.0 if safety else 0.0)"/>
+    <arg name="safety" value="$(arg safety)"/>
     <arg name="rviz" value="false"/>
     <arg name="record" value="false"/>
     <arg name="listeners" value="1" doc="the recorder below"/>

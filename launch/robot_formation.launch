@@ -1,5 +1,8 @@
 <!-- One real AmigoBot and its own observer controller, meant to run on the robot's own machine
-     (machine:=NAME of a <machine> declared by the including file). Included once per robot by hw_formation.launch. -->
+     (machine:=NAME of a <machine> declared by the including file). Included once per robot by hw_formation.launch.
+     With safety:=true (the default) the controller and the robot's sonar safety layer run as nodelets in one
+     manager (<robot>/manager) next to the driver: the controller's demand goes to the layer (safety_demand), the
+     layer drives cmd_vel from the driver's sonar/<k> and answers with what it applied (safety_applied). -->
 <launch>
   <arg name="robot"/>
   <arg name="port" doc="serial device, or host:port for TCP"/>
@@ -8,6 +11,7 @@
   <arg name="controller" default="true" doc="false: the centralised baseline drives this robot"/>
   <arg name="rate" default="20.0"/>
   <arg name="timeout" default="0.3"/>
+  <arg name="safety" default="true" doc="the sonar safety layer between the controller and cmd_vel"/>
   <group ns="$(arg robot)">
     <node machine="$(arg machine)" pkg="amigobot_driver" type="amigobot_driver_node" name="amigobot_driver"
           output="screen" required="true">
@@ -15,11 +19,27 @@
       <param name="port" value="$(arg port)"/>
       <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
     </node>
-    <node if="$(arg controller)" machine="$(arg machine)" pkg="formation_control" type="observer_controller" name="observer_controller"
+    <node if="$(eval controller and not safety)" machine="$(arg machine)" pkg="formation_control" type="observer_controller" name="observer_controller"
           output="screen" required="true">
       <param name="robot" value="$(arg robot)"/>
       <param name="rate" value="$(arg rate)"/>
       <param name="timeout" value="$(arg timeout)"/>
     </node>
+    <group if="$(arg safety)">
+      <node machine="$(arg machine)" pkg="nodelet" type="nodelet" name="manager" args="manager" output="screen"
+            required="true"/>
+      <node machine="$(arg machine)" pkg="nodelet" type="nodelet" name="safety_layer" output="screen" required="true"
+            args="load formation_control/SafetyLayer manager --no-bond">
+        <param name="robot" value="$(arg robot)"/>
+      </node>
+      <node if="$(arg controller)" machine="$(arg machine)" pkg="nodelet" type="nodelet" name="observer_controller"
+            output="screen" required="true" args="load formation_control/ObserverController manager --no-bond">
+        <param name="robot" value="$(arg robot)"/>
+        <param name="rate" value="$(arg rate)"/>
+        <param name="timeout" value="$(arg timeout)"/>
+        <param name="command_topic" value="safety_demand"/>
+        <param name="applied_topic" value="safety_applied"/>
+      </node>
+    </group>
   </group>
 </launch>

@@ -97,7 +97,7 @@ for r in "${runs[@]}"; do
   bag="$results/bags/$name.bag"
   robot_topics="$(/usr/bin/python3 -c 'import sys, yaml
 print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["robots"]
-               for t in ("ground_truth", "cmd_vel", "observer_state")))' "scenarios/$s.yaml")"
+               for t in ("ground_truth", "cmd_vel", "observer_state", "safety_intervention_time")))' "scenarios/$s.yaml")"
   marker_radius=0.18   # AmigoBot-sized footprints in rviz; the paper's example is 30 m wide: draw them 0.8 m
   [ "$s" = paper_section4 ] && marker_radius=0.8
   port="$(free_port)"

@@ -58,7 +58,10 @@ class Run:
         self.collisions = 0
         topics = ["/platoon/state", "/amigobot_sim/collisions"]
         for robot in robots:
-            topics += ["/%s/ground_truth" % robot, "/%s/cmd_vel" % robot, "/%s/observer_state" % robot]
+            topics += ["/%s/ground_truth" % robot, "/%s/cmd_vel" % robot, "/%s/observer_state" % robot,
+                       "/%s/safety_intervention_time" % robot]
+        # Cumulative intervention time of each robot's sonar safety layer (absent: no layer in the run).
+        self.safety_time = {}
         with rosbag.Bag(bag_path) as bag:
             for topic, msg, stamp in bag.read_messages(topics=topics):
                 if topic == "/platoon/state":
@@ -77,6 +80,8 @@ class Run:
                     commands[robot].append((stamp.to_sec(), msg.linear.x, msg.angular.z))
                 elif kind == "observer_state":
                     states[robot].append(msg)
+                elif kind == "safety_intervention_time":
+                    self.safety_time[robot] = max(self.safety_time.get(robot, 0.0), float(msg.data))
         for robot in robots:
             if len(truth[robot]) < 2:
                 raise RuntimeError("%s: no ground truth of %s recorded" % (bag_path, robot))
@@ -211,6 +216,8 @@ class Run:
         result["peak_demand_v"], result["peak_demand_omega"] = peak_demand_v, peak_demand_w
         result["clamp_time_per_robot"] = per_robot_clamp
         result["clamp_time_any"] = union_length(clamped_intervals)
+        result["safety_time_per_robot"] = {robot: self.safety_time[robot] for robot in d.robots
+                                           if robot in self.safety_time}
         # Distances between robots.
         min_distance = float("inf")
         n = len(d.robots)
@@ -531,6 +538,8 @@ def summary_rows(m):
         ("commands above the limits", fmt(m["limit_violations"])),
         ("clamp time, any robot [s]", fmt(m["clamp_time_any"], 2)),
         ("clamp time per robot [s]", ", ".join("%s %s" % (r, fmt(v, 2)) for r, v in m["clamp_time_per_robot"].items())),
+        ("safety layer intervention time per robot [s]",
+         ", ".join("%s %s" % (r, fmt(v, 2)) for r, v in m["safety_time_per_robot"].items()) or "n/a (no safety layer)"),
         ("observer orders",
          ", ".join("%s %d" % kv for kv in (obs["orders"].items() if obs else [])) or "n/a (no observers)"),
         ("observer error initial [m, rad]", fmt(obs["initial"], 4) if obs else "n/a"),

@@ -62,7 +62,7 @@ struct SafetyConfig
   /// turns clockwise at up to ahead_turn_rate [rad/s] (also when held still), so that two robots that block each
   /// other both give way to their right and pass; 0 disables it.
   double ahead_turn_distance = 0.3;
-  double ahead_turn_rate = 0.5;
+  double ahead_turn_rate = 0.0;
   double sonar_timeout = 0.5;       ///< [s] a sonar older than this is stale
   double beam_width = 30.0 * M_PI / 180.0;  ///< [rad] full cone of each transducer
   double rear_heading = 100.0 * M_PI / 180.0;  ///< [rad] transducers with |heading| above this guard reversing

@@ -155,7 +155,11 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
     const double travelled = own * r.age;
     // An obstacle moving towards the robot (faster than its own motion explains): it travels too, and shares the gap.
     const double approach = r.closing_speed - own * std::abs(std::cos(m.heading));
-    const bool approaching = std::isfinite(approach) && approach > c.approach_threshold;
+    // Only the transducers that look along the path (|heading| < 30 deg, or > 150 deg): an echo at the side closes
+    // as a neighbour manoeuvres, which is the side rule's business.
+    const double along = std::abs(std::cos(m.heading));
+    const bool approaching = along > std::cos(30.0 * M_PI / 180.0) && std::isfinite(approach) &&
+                             approach > c.approach_threshold;
     const double share = approaching ? 0.5 : 1.0;
     const double other = approaching ? approach * r.age : 0.0;
     for (int s = 0; s < BEAM_SAMPLES; ++s)

@@ -66,7 +66,7 @@ TEST(SafetyLayer, KeepsRightBeforeAnObstacleAhead)
   const SafetyOutput out = layer.filter({0.3, 0.0}, wall(0.4), 0.3);
   EXPECT_LT(out.command.angular, 0.0) << out.text;
   EXPECT_NE(out.text.find("keeping right"), std::string::npos) << out.text;
-  EXPECT_FALSE(layer.filter({0.3, 0.0}, wall(3.0), 0.3).command.angular < 0.0);
+  EXPECT_FALSE(layer.filter({0.3, 0.0}, wall(3.0), 0.3).command.angular < 0.0);  // keep-right is off by default
 }
 
 TEST(SafetyLayer, PassesTheDemandThroughWhenNothingIsNear)
