@@ -54,17 +54,17 @@ struct SafetyConfig
   double margin = 0.1;              ///< [m] from the robot's surface to the echo when it has stopped
   double latency = 0.1;             ///< [s] from an echo to the robot braking: control period plus actuation
   double robot_radius = formation_design::AMIGOBOT_RADIUS;  ///< [m]
-  double corridor_margin = 0.05;    ///< [m] beyond the radius at each side: the swept path counted as ahead
-  double side_distance = 0.3;       ///< [m] surface clearance at a side below which the robot slows and turns away
-  double side_slowdown = 0.6;       ///< fraction of the forward speed taken off at zero side clearance
-  double side_turn_rate = 0.6;      ///< [rad/s] turn away at zero side clearance
+  double corridor_margin = 0.05;  ///< [m] beyond the radius at each side: the swept path counted as ahead
+  double side_distance = 0.3;     ///< [m] surface clearance at a side below which the robot slows and turns away
+  double side_slowdown = 0.6;     ///< fraction of the forward speed taken off at zero side clearance
+  double side_turn_rate = 0.6;    ///< [rad/s] turn away at zero side clearance
   /// Keep right: with an echo ahead closer than ahead_turn_distance [m] while the demand drives forward, the robot
   /// turns clockwise at up to ahead_turn_rate [rad/s] (also when held still), so that two robots that block each
   /// other both give way to their right and pass; 0 disables it.
   double ahead_turn_distance = 0.3;
   double ahead_turn_rate = 0.0;
-  double sonar_timeout = 0.5;       ///< [s] a sonar older than this is stale
-  double beam_width = 30.0 * M_PI / 180.0;  ///< [rad] full cone of each transducer
+  double sonar_timeout = 0.5;                  ///< [s] a sonar older than this is stale
+  double beam_width = 30.0 * M_PI / 180.0;     ///< [rad] full cone of each transducer
   double rear_heading = 100.0 * M_PI / 180.0;  ///< [rad] transducers with |heading| above this guard reversing
   /// [m/s] an echo ahead that closes faster than the robot's own motion explains by more than this is a moving
   /// obstacle (another robot): the gap is shared, the robot stops within half of it (the other brakes too).
@@ -77,13 +77,13 @@ struct SafetyConfig
 
 struct SafetyOutput
 {
-  VelocityCommand command;        ///< what to apply
+  VelocityCommand command;         ///< what to apply
   unsigned reasons = SAFETY_NONE;  ///< why it differs from the demand (SAFETY_NONE: it does not)
-  std::string text;               ///< the reasons in words, with the distances
+  std::string text;                ///< the reasons in words, with the distances
   double distance_ahead = std::numeric_limits<double>::infinity();   ///< [m] free travel ahead (surface)
   double distance_behind = std::numeric_limits<double>::infinity();  ///< [m] free travel behind (surface)
-  double max_forward = 0.0;   ///< [m/s] forward speed allowed
-  double max_backward = 0.0;  ///< [m/s] reverse speed allowed (magnitude)
+  double max_forward = 0.0;                                          ///< [m/s] forward speed allowed
+  double max_backward = 0.0;                                         ///< [m/s] reverse speed allowed (magnitude)
   bool intervened() const { return reasons != SAFETY_NONE; }
 };
 

@@ -34,9 +34,12 @@ void rule(std::ostringstream& out, bool ok, const std::string& field, double val
 std::string describeReasons(unsigned reasons)
 {
   static const std::vector<std::pair<unsigned, const char*>> NAMES = {
-      {SAFETY_OBSTACLE_AHEAD, "obstacle ahead"},   {SAFETY_OBSTACLE_SIDE, "obstacle at a side"},
-      {SAFETY_OBSTACLE_BEHIND, "obstacle behind"}, {SAFETY_STALE_FRONT, "stale front sonar"},
-      {SAFETY_STALE_REAR, "stale rear sonar"},     {SAFETY_INVALID_DEMAND, "invalid demand"},
+      {SAFETY_OBSTACLE_AHEAD, "obstacle ahead"},
+      {SAFETY_OBSTACLE_SIDE, "obstacle at a side"},
+      {SAFETY_OBSTACLE_BEHIND, "obstacle behind"},
+      {SAFETY_STALE_FRONT, "stale front sonar"},
+      {SAFETY_STALE_REAR, "stale rear sonar"},
+      {SAFETY_INVALID_DEMAND, "invalid demand"},
       {SAFETY_SPEED_LIMIT, "demand beyond the speed limits"}};
   std::string text;
   for (const auto& [bit, name] : NAMES)
@@ -158,8 +161,8 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
     // Only the transducers that look along the path (|heading| < 30 deg, or > 150 deg): an echo at the side closes
     // as a neighbour manoeuvres, which is the side rule's business.
     const double along = std::abs(std::cos(m.heading));
-    const bool approaching = along > std::cos(30.0 * M_PI / 180.0) && std::isfinite(approach) &&
-                             approach > c.approach_threshold;
+    const bool approaching =
+        along > std::cos(30.0 * M_PI / 180.0) && std::isfinite(approach) && approach > c.approach_threshold;
     const double share = approaching ? 0.5 : 1.0;
     const double other = approaching ? approach * r.age : 0.0;
     for (int s = 0; s < BEAM_SAMPLES; ++s)
@@ -221,8 +224,8 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
   if (v > 0.0 && c.ahead_turn_rate > 0.0 && ahead < c.ahead_turn_distance && !stale_front)
   {
     const double pressure = std::clamp(1.0 - ahead / c.ahead_turn_distance, 0.0, 1.0);
-    const double w_right = std::clamp(w - c.ahead_turn_rate * pressure, -c.limits.max_angular_speed,
-                                      c.limits.max_angular_speed);
+    const double w_right =
+        std::clamp(w - c.ahead_turn_rate * pressure, -c.limits.max_angular_speed, c.limits.max_angular_speed);
     if (w_right != w)
     {
       out.reasons |= SAFETY_OBSTACLE_AHEAD;

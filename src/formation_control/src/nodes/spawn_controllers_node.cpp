@@ -36,8 +36,8 @@ int main(int argc, char** argv)
     controllers = params.boolean("controllers", true);
     safety = params.boolean("safety", false);
     params.throwIfAnyProblem();
-    if (pnh.hasParam("safety_params") && (!pnh.getParam("safety_params", safety_params) ||
-                                          safety_params.getType() != XmlRpc::XmlRpcValue::TypeStruct))
+    if (pnh.hasParam("safety_params") &&
+        (!pnh.getParam("safety_params", safety_params) || safety_params.getType() != XmlRpc::XmlRpcValue::TypeStruct))
     {
       throw formation_control::ConfigurationError("parameter " + pnh.resolveName("safety_params") +
                                                   " must be a dictionary of the safety layer's parameters");

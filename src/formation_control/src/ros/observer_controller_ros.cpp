@@ -57,8 +57,8 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   tf_static_sub_ = nh.subscribe("/tf_static", 10, &ObserverControllerRos::onStaticTf, this);
   if (!applied_topic.empty())
   {
-    applied_sub_ = nh.subscribe(applied_topic, 10, &ObserverControllerRos::onApplied, this,
-                                ros::TransportHints().tcpNoDelay());
+    applied_sub_ =
+        nh.subscribe(applied_topic, 10, &ObserverControllerRos::onApplied, this, ros::TransportHints().tcpNoDelay());
   }
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &ObserverControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());

@@ -98,10 +98,10 @@ void SafetyLayerRos::onSonar(int k, const sensor_msgs::Range::ConstPtr& msg)
   const double previous = readings_[k].range, dt = stamp - stamps_[k];
   const double range = msg->range;
   // The range rate from this transducer's last two readings (a moving obstacle; unknown across a gap).
-  readings_[k].closing_speed = stamps_[k] >= 0.0 && dt > 0.0 && dt <= max_rate_gap_ && std::isfinite(previous) &&
-                                       std::isfinite(range) ?
-                                   (previous - range) / dt :
-                                   std::numeric_limits<double>::quiet_NaN();
+  readings_[k].closing_speed =
+      stamps_[k] >= 0.0 && dt > 0.0 && dt <= max_rate_gap_ && std::isfinite(previous) && std::isfinite(range) ?
+          (previous - range) / dt :
+          std::numeric_limits<double>::quiet_NaN();
   readings_[k].range = range;
   stamps_[k] = stamp;
 }
@@ -146,9 +146,9 @@ void SafetyLayerRos::onDemand(const geometry_msgs::Twist::ConstPtr& msg)
   else if (intervening_)
   {
     intervening_ = false;
-    ROS_INFO_STREAM("safety_layer " << robot_ << ": intervened for " << fixed(now - episode_start_) << " s from t = "
-                                    << fixed(episode_start_) << " s (" << describeReasons(episode_reasons_)
-                                    << "); total " << fixed(total_time_) << " s");
+    ROS_INFO_STREAM("safety_layer " << robot_ << ": intervened for " << fixed(now - episode_start_)
+                                    << " s from t = " << fixed(episode_start_) << " s ("
+                                    << describeReasons(episode_reasons_) << "); total " << fixed(total_time_) << " s");
     publishReport(now_time);
   }
 }
@@ -168,8 +168,8 @@ void SafetyLayerRos::publishReport(const ros::Time& now)
   if (intervening_)
   {
     level = diagnostic_msgs::DiagnosticStatus::WARN;
-    message = "intervening since t = " + fixed(episode_start_) + " s (" +
-              fixed(now.toSec() - episode_start_) + " s): " + last_.text;
+    message = "intervening since t = " + fixed(episode_start_) + " s (" + fixed(now.toSec() - episode_start_) +
+              " s): " + last_.text;
   }
   else
   {

@@ -20,7 +20,7 @@
 namespace
 {
 constexpr double R = formation_design::AMIGOBOT_RADIUS;
-constexpr double WALL_AHEAD = 5.95;   ///< [m] face of the wall ahead of robot1 (fixtures/safety_world.yaml)
+constexpr double WALL_AHEAD = 5.95;    ///< [m] face of the wall ahead of robot1 (fixtures/safety_world.yaml)
 constexpr double WALL_BEHIND = -2.95;  ///< [m] face of the wall behind robot2
 
 struct Track
@@ -64,11 +64,11 @@ protected:
                                                          tracks_[i].safety_time = m->data;
                                                        }));
     }
-    subs_.push_back(nh_.subscribe<std_msgs::UInt32>("/amigobot_sim/collisions", 1,
-                                                    [this](const std_msgs::UInt32::ConstPtr& m) {
-                                                      std::lock_guard<std::mutex> lock(mutex_);
-                                                      collisions_ = m->data;
-                                                    }));
+    subs_.push_back(
+        nh_.subscribe<std_msgs::UInt32>("/amigobot_sim/collisions", 1, [this](const std_msgs::UInt32::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          collisions_ = m->data;
+        }));
     timer_ = nh_.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) {
       for (std::size_t i = 0; i < pubs_.size(); ++i)
       {

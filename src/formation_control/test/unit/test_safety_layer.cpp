@@ -168,7 +168,8 @@ double stopGap(double speed, double wall_distance, double sign)
     {
       cmd = layer.filter({sign * speed, 0.0}, readings, cmd).command.linear;
     }
-    const double dv = std::clamp(cmd - v, -c.limits.max_linear_acceleration * dt, c.limits.max_linear_acceleration * dt);
+    const double dv =
+        std::clamp(cmd - v, -c.limits.max_linear_acceleration * dt, c.limits.max_linear_acceleration * dt);
     x += (v + 0.5 * dv) * dt;
     v += dv;
     (void)t;
