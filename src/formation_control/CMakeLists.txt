@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs formation_design geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs tf2_ros
+  diagnostic_msgs formation_design geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs tf2 tf2_msgs tf2_ros
   visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -17,8 +17,8 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_msgs formation_design geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp std_msgs tf2 tf2_msgs
-    tf2_ros visualization_msgs
+  CATKIN_DEPENDS diagnostic_msgs formation_design geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs tf2
+    tf2_msgs tf2_ros visualization_msgs
   DEPENDS EIGEN3 YAML_CPP
 )
 
@@ -37,11 +37,12 @@ add_library(${PROJECT_NAME}_core
   src/core/parameter_rules.cpp
   src/core/platoon_broadcast.cpp
   src/core/platoon_functions.cpp
+  src/core/safety_layer.cpp
 )
 target_link_libraries(${PROJECT_NAME}_core ${formation_design_LIBRARIES} yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
 
-# Thin ROS shell: the four components, as nodelets (one library) and as nodes (one small main each).
+# Thin ROS shell: the five components, as nodelets (one library) and as nodes (one small main each).
 add_library(${PROJECT_NAME}_ros
   src/ros/centralized_controller_ros.cpp
   src/ros/common.cpp
@@ -49,6 +50,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/nodelets.cpp
   src/ros/observer_controller_ros.cpp
   src/ros/platoon_broadcaster.cpp
+  src/ros/safety_layer_ros.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
@@ -94,7 +96,7 @@ install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINAT
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_${PROJECT_NAME}_core test/unit/test_broadcast.cpp test/unit/test_controller.cpp
-                   test/unit/test_design.cpp)
+                   test/unit/test_design.cpp test/unit/test_safety_layer.cpp)
   target_link_libraries(test_${PROJECT_NAME}_core ${PROJECT_NAME}_core)
   target_compile_definitions(test_${PROJECT_NAME}_core PRIVATE FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures")
   target_compile_options(test_${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
@@ -118,6 +120,21 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_parameter_types ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
   add_dependencies(test_parameter_types ${${PROJECT_NAME}_EXPORTED_TARGETS} observer_controller)
   target_compile_options(test_parameter_types PRIVATE ${FC_WARNINGS})
+
+  # The sonar safety layer in the simulator: a robot at a wall ahead at top speed (1.0 and 0.75 m/s), one reversing
+  # at a wall, two head-on (test/rostest/safety_stop.test).
+  if(EXISTS "${PROJECT_SOURCE_DIR}/../amigobot_sim/package.xml"
+     AND EXISTS "${PROJECT_SOURCE_DIR}/../observer_design/src/cli/design_formation_main.cpp")
+    catkin_add_executable_with_gtest(test_safety_stop test/rostest/test_safety_stop.cpp EXCLUDE_FROM_ALL)
+    target_link_libraries(test_safety_stop ${catkin_LIBRARIES})
+    add_dependencies(test_safety_stop ${${PROJECT_NAME}_EXPORTED_TARGETS} ${PROJECT_NAME}_ros)
+    add_dependencies(tests test_safety_stop)
+    target_compile_options(test_safety_stop PRIVATE ${FC_WARNINGS})
+    add_rostest(test/rostest/safety_stop.test ARGS case:=wall speed:=1.0 DEPENDENCIES test_safety_stop)
+    add_rostest(test/rostest/safety_stop.test ARGS case:=wall speed:=0.75 DEPENDENCIES test_safety_stop)
+    add_rostest(test/rostest/safety_stop.test ARGS case:=headon speed:=0.75 DEPENDENCIES test_safety_stop)
+    add_rostest(test/rostest/safety_stop.test ARGS case:=headon speed:=1.0 DEPENDENCIES test_safety_stop)
+  endif()
 
   # System rostests of the workspace (test/ at the repository root, not a package): the formations in
   # amigobot_sim, designed at launch by observer_design's design_formation. Registered only when those
@@ -149,12 +166,19 @@ if(CATKIN_ENABLE_TESTING)
     # EXCLUDE_FROM_ALL keeps it out of the plain build; `catkin_make tests` (what ctest runs after) must build it.
     add_dependencies(tests formation_checker)
     target_compile_options(formation_checker PRIVATE ${FC_WARNINGS})
-    foreach(spec line2 paper_section4 switch3 turn5 wedge3)
+    # Every spec of scenarios/ (the paper's published observers are not a formation), with the safety layer on.
+    file(GLOB FC_SCENARIOS CONFIGURE_DEPENDS RELATIVE "${PROJECT_SOURCE_DIR}/../../scenarios" "${PROJECT_SOURCE_DIR}/../../scenarios/*.yaml")
+    list(REMOVE_ITEM FC_SCENARIOS paper_section4_published_observers.yaml)
+    foreach(spec_file ${FC_SCENARIOS})
+      get_filename_component(spec ${spec_file} NAME_WE)
       foreach(mode centralized decentralized)
         add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode}
                     DEPENDENCIES formation_checker)
       endforeach()
     endforeach()
+    # Without the safety layer cross3's outer robots collide: the layer is what prevents it.
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 mode:=decentralized safety:=false
+                expect_collision:=true DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_kill.test DEPENDENCIES formation_checker)
