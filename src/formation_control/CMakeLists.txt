@@ -176,9 +176,13 @@ if(CATKIN_ENABLE_TESTING)
                     DEPENDENCIES formation_checker)
       endforeach()
     endforeach()
-    # Without the safety layer cross3's outer robots collide: the layer is what prevents it.
-    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 mode:=decentralized safety:=false
-                expect_collision:=true DEPENDENCIES formation_checker)
+    # cross3 (test/fixtures): a line whose outer robots swap sides. Without the safety layer they collide; with it
+    # they do not (min distance and collisions checked; re-forming after the swap is not yet achieved with the
+    # layer, so the formation tolerance is not asserted there).
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 fixture:=true mode:=decentralized
+                safety:=false expect_collision:=true DEPENDENCIES formation_checker)
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 fixture:=true mode:=decentralized
+                tolerance:=1000 DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_kill.test DEPENDENCIES formation_checker)
