@@ -827,10 +827,10 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     }
   }
   const int mode_count = d.modeCount();
-  const auto modeAt = [&d](int m) -> ControlMode& { return m == 0 ? d : d.track_modes[static_cast<size_t>(m - 1)]; };
+  const auto mode_at = [&d](int m) -> ControlMode& { return m == 0 ? d : d.track_modes[static_cast<size_t>(m - 1)]; };
   for (int m = 0; m < mode_count; ++m)
   {
-    ControlMode& mode = modeAt(m);
+    ControlMode& mode = mode_at(m);
     mode.B.assign(robot_count, Matrix());
     mode.C.assign(robot_count, Matrix());
     mode.observers.assign(robot_count, ObserverGains());
@@ -887,7 +887,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
       model_seen[doc.mode] = true;
       if (options.read_model)
       {
-        readModel(parse(" (model)"), d, doc.mode, &modeAt(doc.mode));
+        readModel(parse(" (model)"), d, doc.mode, &mode_at(doc.mode));
       }
       continue;
     }
@@ -905,7 +905,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     {
       continue;
     }
-    readRobot(parse(" (robot " + d.robots[robot] + ")"), robot, d, doc.mode, &modeAt(doc.mode));
+    readRobot(parse(" (robot " + d.robots[robot] + ")"), robot, d, doc.mode, &mode_at(doc.mode));
   }
   for (int m = 0; m < mode_count; ++m)
   {

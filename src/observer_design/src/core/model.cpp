@@ -72,7 +72,7 @@ PlatoonModel buildArcPlatoonModel(const Matrix& H, int num_robots, double nomina
                                   const Vector& lanes, double* closure_residual)
 {
   PlatoonModel model = buildPlatoonModel(H, num_robots, nominal_speed);
-  const int n_robots = num_robots;
+  const Eigen::Index n_robots = num_robots;
   const Eigen::Index k = H.rows();
   const Eigen::Index n = n_robots + k;
   const double a = nominal_speed;
@@ -83,12 +83,12 @@ PlatoonModel buildArcPlatoonModel(const Matrix& H, int num_robots, double nomina
   //   dth' = domega - kappa (dv + a kappa dd) / (1 - kappa q)
   Matrix a_x = Matrix::Zero(3 * n_robots, 3 * n_robots);
   Matrix b_x = Matrix::Zero(3 * n_robots, 2 * n_robots);
-  for (int j = 0; j < n_robots; ++j)
+  for (Eigen::Index j = 0; j < n_robots; ++j)
   {
     const double stretch = 1.0 - kappa * lanes(j);  // > 0: the spec check refuses kappa q >= 1
-    const int s = j;
-    const int d = n_robots + j;
-    const int th = 2 * n_robots + j;
+    const Eigen::Index s = j;
+    const Eigen::Index d = n_robots + j;
+    const Eigen::Index th = 2 * n_robots + j;
     a_x(s, d) = a * kappa / stretch;
     a_x(d, th) = a * stretch;
     a_x(th, d) = -a * kappa * kappa / stretch;
@@ -104,7 +104,7 @@ PlatoonModel buildArcPlatoonModel(const Matrix& H, int num_robots, double nomina
   const Matrix t_pinv = t.completeOrthogonalDecomposition().pseudoInverse();
   model.A = t * a_x * t_pinv;
   const Matrix b_all = t * b_x;
-  for (int j = 0; j < n_robots; ++j)
+  for (Eigen::Index j = 0; j < n_robots; ++j)
   {
     model.B[static_cast<size_t>(j)] = b_all.middleCols(2 * j, 2);
   }
