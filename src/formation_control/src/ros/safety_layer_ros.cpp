@@ -70,6 +70,7 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   layer_ = std::make_unique<SafetyLayer>(config);
 
   stamps_.assign(AMIGOBOT_SONAR_COUNT, -1.0);
+  last_rates_.assign(AMIGOBOT_SONAR_COUNT, std::numeric_limits<double>::quiet_NaN());
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>(command_topic, 1);
   applied_pub_ = nh.advertise<geometry_msgs::Twist>(applied_topic, 10);
   time_pub_ = nh.advertise<std_msgs::Float64>("safety_intervention_time", 1, true);
@@ -97,11 +98,17 @@ void SafetyLayerRos::onSonar(int k, const sensor_msgs::Range::ConstPtr& msg)
   const double stamp = msg->header.stamp.toSec() > 0.0 ? msg->header.stamp.toSec() : ros::Time::now().toSec();
   const double previous = readings_[k].range, dt = stamp - stamps_[k];
   const double range = msg->range;
-  // The range rate from this transducer's last two readings (a moving obstacle; unknown across a gap).
-  readings_[k].closing_speed =
+  // The range rate from this transducer's last two readings (a moving obstacle; unknown across a gap). A jump of
+  // the echo (the cone turning from one object to another as the robot turns) gives one large rate followed by a
+  // small one, a robot closing in gives large rates in a row: the smaller of the last two rates is kept.
+  const double rate =
       stamps_[k] >= 0.0 && dt > 0.0 && dt <= max_rate_gap_ && std::isfinite(previous) && std::isfinite(range) ?
           (previous - range) / dt :
           std::numeric_limits<double>::quiet_NaN();
+  readings_[k].closing_speed = std::isnan(rate) || std::isnan(last_rates_[k]) ?
+                                   std::numeric_limits<double>::quiet_NaN() :
+                                   std::min(rate, last_rates_[k]);
+  last_rates_[k] = rate;
   readings_[k].range = range;
   stamps_[k] = stamp;
 }

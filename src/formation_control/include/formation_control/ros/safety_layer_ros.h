@@ -31,8 +31,9 @@ private:
 
   std::string robot_;
   std::unique_ptr<SafetyLayer> layer_;
-  SonarReadings readings_;      ///< range [m], age filled in at use
-  std::vector<double> stamps_;  ///< [s] of each transducer's latest reading (-1: none)
+  SonarReadings readings_;          ///< range [m], age filled in at use
+  std::vector<double> stamps_;      ///< [s] of each transducer's latest reading (-1: none)
+  std::vector<double> last_rates_;  ///< [m/s] each transducer's previous range rate (NaN: none)
   std::vector<ros::Subscriber> sonar_subs_;
   ros::Subscriber demand_sub_;
   ros::Publisher cmd_pub_, applied_pub_, time_pub_, diagnostics_pub_;
