@@ -1,5 +1,5 @@
 <!-- One run of the main job (scripts/main_job.sh): the formation in simulation (launch/sim_formation.launch:
-     headless, no sonar) and the recorder. The simulator starts paused and counts the recorder among the nodes it
+     headless; sonar only when sonar_rate > 0, for the runs in a world) and the recorder. The simulator starts paused and counts the recorder among the nodes it
      waits for (listeners:=1: it subscribes to every robot's ground_truth, cmd_vel and observer_state and to the
      broadcast), so the bag holds the run from t = 0. The recorder is required and stops itself after `duration` s
      of sim time (rosbag counts ros::Time, i.e. /clock), which ends the launch with the bag closed.
@@ -15,7 +15,9 @@
        needs larger ones to be seen)"/>
   <arg name="bag" doc="output bag path"/>
   <arg name="duration" doc="[s] of simulated time to record"/>
-  <arg name="robot_topics" doc="every robot's ground_truth, cmd_vel and observer_state topics"/>
+  <arg name="robot_topics" doc="every robot's ground_truth, cmd_vel and observer_state topics (and its sonar/0..7
+       when sonar_rate > 0)"/>
+  <arg name="sonar_rate" default="0" doc="sonar firings per second per transducer; 0: no sonar"/>
   <arg name="start_timeout" default="120" doc="[s] wall for every node to come up before the run fails"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -26,7 +28,7 @@
     <arg name="mode" value="$(arg mode)"/>
     <arg name="pose_source" value="$(arg pose_source)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/>
-    <arg name="sonar_rate" value="0"/>
+    <arg name="sonar_rate" value="$(arg sonar_rate)"/>
     <arg name="rviz" value="false"/>
     <arg name="record" value="false"/>
     <arg name="listeners" value="1" doc="the recorder below"/>
@@ -34,7 +36,7 @@
   </include>
 
   <!-- What the figures, the summary and the rviz capture need: the broadcast, each robot's ground truth, commands
-       and controller state, the rviz markers (trails are cumulative in each marker message), the map, static tf
+       and controller state (and sonar readings when on), the rviz markers (trails are cumulative in each marker message), the map, static tf
        and the collision count. Topics are named, not matched by a regex: rosbag subscribes to regex matches only
        once the clock runs, and the simulator waits for this recorder before it lets the clock run. -->
   <node pkg="rosbag" type="record" name="main_job_record" required="true"

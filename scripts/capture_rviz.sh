@@ -3,26 +3,29 @@
 # under Xvfb, fed by the end of the bag replayed on a private master, then `import -window root`.
 # The broadcaster's markers carry whole trails, so replaying the last seconds shows robots, trails, desired
 # slots and the path line as they were at the end of the run.
-#   scripts/capture_rviz.sh BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS] [--replay SECONDS]
+#   scripts/capture_rviz.sh BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS | --fit-map] [--replay SECONDS]
 #     --until     capture the run as it was at this sim time [s] (default: the bag's end)
 #     --fit-last  fit the view to the robots' last SECONDS of motion (default: the whole run)
+#     --fit-map   fit the view to the obstacles of the recorded /map (a room: its walls) and the robots
 #     --replay    sim seconds replayed before the capture (default 4: two marker messages at rate_factor 10)
 # Needs a sourced workspace (formation_control's messages) and Debian's rviz, xvfb, x11-utils, imagemagick.
 set -euo pipefail
 # shellcheck source=scripts/env.sh
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 
-usage() { echo "usage: $0 BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS] [--replay SECONDS]" >&2; exit 2; }
+usage() { echo "usage: $0 BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS | --fit-map] [--replay SECONDS]" >&2; exit 2; }
 [ $# -ge 2 ] || usage
 bag="$(realpath "$1")"
 out="$(realpath -m "$2")"
 shift 2
 fit_last=0   # 0: fit the whole run
+fit_map=0    # 1: fit the map's obstacles too
 replay=4     # [s] of sim time replayed before the capture
 until=0      # 0: the bag's end
 while [ $# -gt 0 ]; do
   case "$1" in
     --fit-last) fit_last="$2"; shift 2 ;;
+    --fit-map) fit_map=1; shift ;;
     --replay) replay="$2"; shift 2 ;;
     --until) until="$2"; shift 2 ;;
     *) usage ;;
@@ -43,13 +46,29 @@ cleanup()
 }
 trap cleanup EXIT
 
-# The view: centre and scale (pixels per metre) that fit the ground truth of the run (or of its last seconds),
-# and the replay start.
-read -r centre_x centre_y scale start_offset < <(/usr/bin/python3 - "$bag" "$fit_last" "$replay" "$until" << 'EOF'
+# The view: centre and scale (pixels per metre) that fit the ground truth of the run (or of its last seconds,
+# or with the map's obstacles), and the replay start.
+read -r centre_x centre_y scale start_offset < <(/usr/bin/python3 - "$bag" "$fit_last" "$replay" "$until" "$fit_map" \
+  << 'EOF'
 import sys
 import rosbag
 bag_path, fit_last, replay, until = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+fit_map = sys.argv[5] == "1"
 points = []
+obstacles = []  # (x, y) corners of the bounding box of the map's occupied cells
+if fit_map:
+    with rosbag.Bag(bag_path) as bag:
+        for _, grid, _ in bag.read_messages(topics=["/map"]):
+            info, width = grid.info, grid.info.width
+            occupied = [k for k, v in enumerate(grid.data) if v > 50]
+            if occupied:
+                cols = [k % width for k in occupied]
+                rows = [k // width for k in occupied]
+                o, r = info.origin.position, info.resolution
+                obstacles = [(o.x + min(cols) * r, o.y + min(rows) * r), (o.x + (max(cols) + 1) * r, o.y + (max(rows) + 1) * r)]
+            break
+    if not obstacles:
+        sys.exit("capture_rviz: --fit-map: no occupied cell in a /map of %s" % bag_path)
 with rosbag.Bag(bag_path) as bag:
     start, end = bag.get_start_time(), bag.get_end_time()
     topics = [t for t in bag.get_type_and_topic_info().topics if t.endswith("/ground_truth")]
@@ -61,8 +80,9 @@ if not points:
     sys.exit("capture_rviz: no ground truth in %s before %.1f s" % (bag_path, end))
 t_end = points[-1][0]
 kept = [p for p in points if fit_last <= 0 or p[0] >= t_end - fit_last]
-xs, ys = [p[1] for p in kept], [p[2] for p in kept]
-width, height = max(xs) - min(xs) + 1.5, max(ys) - min(ys) + 1.5   # 0.75 m margin each side
+xs, ys = [p[1] for p in kept] + [o[0] for o in obstacles], [p[2] for p in kept] + [o[1] for o in obstacles]
+margin = 0.5 if obstacles else 1.5   # [m] in all: 0.25 m each side around walls, 0.75 m around robots
+width, height = max(xs) - min(xs) + margin, max(ys) - min(ys) + margin
 # The render area of rviz's 1260 x 1000 window without its Displays panel: about 1240 x 910 pixels.
 scale = min(1220.0 / width, 890.0 / height)
 print(0.5 * (max(xs) + min(xs)), 0.5 * (max(ys) + min(ys)), scale, max(0.0, end - start - replay))

@@ -93,7 +93,20 @@ class Design:
         n = n_robots + self.H.shape[0]
         self.order, self.L, self.exact = {}, {}, {}
         self.verification = {}
+        # A track's control modes (`track_modes`, one model and robot blocks per mode, each tagged `mode: m`):
+        # their observers, mode_L[m][robot]; the untagged documents are mode 0 (the straights).
+        self.track_modes = list(header.get("track_modes", []) or [])
+        self.mode_L, self.mode_order = {}, {}
         for doc in docs[1:]:
+            if "mode" in doc:
+                mode, name = int(doc["mode"]), doc.get("robot")
+                if name is not None and (robot is None or name == robot):
+                    order = int(doc["observer"]["order"])
+                    self.mode_order.setdefault(mode, {})[name] = order
+                    self.mode_L.setdefault(mode, {})[name] = read_matrix(
+                        doc["observer"]["L"], "mode %d %s.observer.L" % (mode, name), order, n) if order > 0 \
+                        else np.zeros((0, n))
+                continue
             if "model" in doc:
                 if robot is None:  # like the C++ reader, a one-robot read skips the model
                     self.verification = doc.get("verification", {}) or {}

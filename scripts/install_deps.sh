@@ -23,7 +23,7 @@ PACKAGES=(
   # simulator
   libmrpt-maps-dev libmrpt-kinematics-dev libmrpt-obs-dev libmrpt-poses-dev libmrpt-ros1bridge-dev
   # figures and offscreen rviz captures
-  python3-numpy python3-matplotlib python3-yaml xvfb xauth x11-utils imagemagick
+  python3-numpy python3-matplotlib python3-pil python3-yaml xvfb xauth x11-utils imagemagick
 )
 
 missing=()

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # The main job: install, build, then reproduce the paper's figures in simulation, headless, into results/:
 # the two-robot example of Section 4 (scenarios/paper_section4.yaml) under centralized and decentralized
-# control (Figures 2-7) and the three-robot formation change of Figure 8 (scenarios/switch3.yaml, both modes),
-# each run recorded to a bag, the figures and summary.md made from the bags (scripts/make_figures.py), one
-# offscreen rviz capture per run (scripts/capture_rviz.sh).
+# control (Figures 2-7), the three-robot formation change of Figure 8 (scenarios/switch3.yaml, both modes) and
+# three robots lapping a closed track in a room (scenarios/room_track3.yaml, decentralized, with sonar), each run
+# recorded to a bag, the figures, the track run's animation and summary.md made from the bags
+# (scripts/make_figures.py), one offscreen rviz capture per run (scripts/capture_rviz.sh).
 #   bash scripts/main_job.sh [--short] [--results DIR] [--no-build] [--no-rviz]
-#     --short     shortened runs (the test's version): paper 20 s, switch3 decentralized only and shorter
+#     --short     shortened runs (the test's version): paper 20 s, switch3 decentralized only and shorter,
+#                 room_track3 one lap
 #     --results   output directory (default: results/)
 #     --no-build  skip install and build; use the workspace in $MAIN_JOB_SETUP (default devel/setup.bash)
 #     --no-rviz   skip the rviz captures
@@ -46,10 +48,11 @@ fi
 # formation_control's system rostests do (the controllers keep up with 10 on this 2-core machine).
 rate_factor="${MAIN_JOB_RATE_FACTOR:-10}"
 if $short; then
-  runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70")
+  runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70"
+        "room_track3 decentralized 60")
 else
   runs=("paper_section4 centralized 25" "paper_section4 decentralized 25"
-        "switch3 centralized 160" "switch3 decentralized 160")
+        "switch3 centralized 160" "switch3 decentralized 160" "room_track3 decentralized 140")
 fi
 scenarios=()
 for r in "${runs[@]}"; do
@@ -64,7 +67,7 @@ elapsed() { awk -v a="$1" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) /
 
 mkdir -p "$results/bags" "$results/designs" "$results/logs"
 rm -f "$results"/fig*.png "$results"/rviz_*.png "$results"/formation_error.png "$results"/summary.md \
-  "$results"/summary.json "$results"/bags/*.bag
+  "$results"/summary.json "$results"/bags/*.bag "$results"/*.gif "$results"/*.mp4
 
 progress "designing ${scenarios[*]} (observer_design) ..."
 for s in "${scenarios[@]}"; do
@@ -95,9 +98,15 @@ for r in "${runs[@]}"; do
   t_run=$(date +%s%N)
   name="${s}_${mode}"
   bag="$results/bags/$name.bag"
+  # A run in a world (scenario.world) has sonar on, recorded for the animation's cones.
+  sonar_rate=0
+  /usr/bin/python3 -c 'import sys, yaml
+sys.exit(0 if (yaml.safe_load(open(sys.argv[1])).get("scenario") or {}).get("world") else 1)' "scenarios/$s.yaml" &&
+    sonar_rate=10
   robot_topics="$(/usr/bin/python3 -c 'import sys, yaml
-print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["robots"]
-               for t in ("ground_truth", "cmd_vel", "observer_state")))' "scenarios/$s.yaml")"
+kinds = ["ground_truth", "cmd_vel", "observer_state"] + (["sonar/%d" % k for k in range(8)] if sys.argv[2] != "0" else [])
+print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["robots"] for t in kinds))' \
+    "scenarios/$s.yaml" "$sonar_rate")"
   marker_radius=0.18   # AmigoBot-sized footprints in rviz; the paper's example is 30 m wide: draw them 0.8 m
   [ "$s" = paper_section4 ] && marker_radius=0.8
   port="$(free_port)"
@@ -106,7 +115,7 @@ print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["rob
   # recorder (required) ends the launch after `duration` s of sim time.
   roslaunch -p "$port" launch/main_job.launch spec:="$REPO_ROOT/scenarios/$s.yaml" \
     design:="$results/designs/$s.design.yaml" mode:="$mode" rate_factor:="$rate_factor" marker_radius:="$marker_radius" \
-    bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" > "$results/logs/$name.log" 2>&1 &
+    sonar_rate:="$sonar_rate" bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" > "$results/logs/$name.log" 2>&1 &
   launch_pids=($!)
   wait "${launch_pids[0]}" || true   # roslaunch ends when the required recorder does, or when a node fails
   launch_pids=()
@@ -138,6 +147,7 @@ if $rviz; then
 print(json.load(open(sys.argv[1]))[sys.argv[2]]["t_end"])' "$results/summary.json" "$s/$mode")"
     fit=()
     [ "$s" = switch3 ] && fit=(--fit-last 25)   # a 40 m run: show its end, robots big enough to see
+    [ "$s" = room_track3 ] && fit=(--fit-map)     # the whole room, walls included
     bash scripts/capture_rviz.sh "$results/bags/${s}_${mode}.bag" "$results/rviz_${s}_${mode}.png" \
       --until "$until" "${fit[@]}" > "$results/logs/rviz_${s}_${mode}.log" 2>&1 ||
       { echo "main_job: rviz capture of $s $mode failed (log $results/logs/rviz_${s}_${mode}.log):" >&2;

@@ -8,6 +8,9 @@ Reads <bags>/<scenario>_<mode>.bag and <designs>/<scenario>.design.yaml (+ .repo
   fig4_states_centralized.png, fig5_states_decentralized.png               (theta_1, theta_2, h_1, h_2 against time)
   fig6_snapshots_centralized.png, fig7_snapshots_decentralized.png         (snapshots over [0, 15 s], desired dashed)
   fig8_switch3_<mode>.png                                                  (column -> circle -> line -> column)
+  fig_<scenario>_top.png, fig_<scenario>_error.png, <scenario>.gif        (a run on a track: the laps in the room,
+                                                                           the error in the track's frame, an
+                                                                           animation; scripts/track_figures.py)
   formation_error.png                                                      (every run, log scale)
   summary.md, summary.json
 Everything is judged from the simulator's ground truth, as formation_control's system rostests do: the formation
@@ -32,6 +35,7 @@ import yaml  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from design_file import Design, wrap  # noqa: E402
+import track_figures  # noqa: E402
 
 TOLERANCE = 0.05  # [m, rad] formation tolerance of the system rostests (test/formation.test)
 MODES = ("centralized", "decentralized")
@@ -141,10 +145,17 @@ class Run:
         self.shape = []
         self.segment = []
         self.event_id = np.array([m.event_id for m in msgs])
+        # On a track the platoon functions live in its Frenet frame: the broadcast's theta_bar and h are exactly
+        # those of the ground-truth poses (pose_source ground_truth), so they are taken as broadcast.
+        self.on_track = bool(msgs) and msgs[0].on_track
+        self.mode_index = np.array([m.mode for m in msgs])
         for j, m in enumerate(msgs):
             point = (m.path_point.x, m.path_point.y)
-            tb, h, xi, eta = self.design.evaluate(m.shape, m.path_heading, point, x[j], y[j], theta[j])
-            self.theta_bar[j], self.h[j], self.xi[j], self.eta[j] = tb, h, xi, eta
+            if self.on_track:
+                self.theta_bar[j], self.h[j] = m.theta_bar, m.h
+            else:
+                tb, h, xi, eta = self.design.evaluate(m.shape, m.path_heading, point, x[j], y[j], theta[j])
+                self.theta_bar[j], self.h[j], self.xi[j], self.eta[j] = tb, h, xi, eta
             self.shape.append(m.shape)
             self.segment.append((m.path_heading, point))
         self.x, self.y, self.theta = x, y, theta
@@ -231,20 +242,31 @@ class Run:
             return None
         series = {}
         for robot in d.robots:
-            if d.order[robot] == 0:
+            # On a track each control mode (the broadcast's `mode`) has its own observers: L of the mode in force at
+            # both steps (a step across a mode switch is not compared).
+            L_of = {0: d.L[robot]}
+            L_of.update({mode: per_robot[robot] for mode, per_robot in d.mode_L.items() if robot in per_robot})
+            if all(L.shape[0] == 0 for L in L_of.values()):
                 continue
-            msgs = [m for m in self.states[robot] if m.running and len(m.z) == d.order[robot]]
+            msgs = [m for m in self.states[robot] if m.running and len(m.z) > 0]
             pairs = [(a, b) for a, b in zip(msgs, msgs[1:]) if a.event_id == b.event_id and
                      0.0 < (b.header.stamp - a.header.stamp).to_sec() < 0.2]
             if not pairs:
                 continue
             t_next = np.array([b.header.stamp.to_sec() for _, b in pairs])
+            t_prev = np.array([a.header.stamp.to_sec() for a, _ in pairs])
             j = np.clip(np.searchsorted(self.t, t_next), 0, len(self.t) - 1)
-            exact = np.abs(self.t[j] - t_next) < 1e-6
-            z = np.array([a.z for a, _ in pairs])
-            S = np.array([self.state_vector(k) for k in j])
-            err = np.abs(z - S @ d.L[robot].T).max(axis=1)
-            series[robot] = (t_next[exact], err[exact])
+            i = np.clip(np.searchsorted(self.t, t_prev), 0, len(self.t) - 1)
+            exact = (np.abs(self.t[j] - t_next) < 1e-6) & (self.mode_index[j] == self.mode_index[i])
+            keep_t, keep_e = [], []
+            for n, (a, _) in enumerate(pairs):
+                L = L_of.get(int(self.mode_index[j[n]]))
+                if not exact[n] or L is None or L.shape[0] != len(a.z):
+                    continue
+                keep_t.append(t_next[n])
+                keep_e.append(float(np.abs(np.array(a.z) - L @ self.state_vector(j[n])).max()))
+            if keep_t:
+                series[robot] = (np.array(keep_t), np.array(keep_e))
         if not series:
             return {"orders": d.order, "series": {}, "initial": float("nan"), "peak": float("nan"),
                     "final": float("nan"), "settle_0p01": []}
@@ -541,6 +563,12 @@ def summary_rows(m):
         ("min distance between robots [m]", fmt(m["min_distance"], 3)),
         ("collisions", fmt(m["collisions"])),
     ]
+    if "laps" in m:  # a run on a track
+        rows += [("track length [m]", fmt(m["track_length"], 2)), ("laps of the reference point", fmt(m["laps"], 2)),
+                 ("max error on the straights after settle_time [m, rad]", fmt(m["max_error_straights"], 4)),
+                 ("max error on the corners after settle_time [m, rad]", fmt(m["max_error_corners"], 4)),
+                 ("sonar readings recorded", fmt(m["sonar_readings"])),
+                 ("animation frames", fmt(m.get("animation_frames", 0)))]
     return rows
 
 
@@ -605,6 +633,34 @@ def jsonable(m):
     return out
 
 
+def track_run_figures(run, m, out, spec_dir):
+    """The figures and animation of a run on a track; adds the track's numbers to its metrics `m`."""
+    tr = track_figures.TrackRun(run, spec_dir)
+    m.update(tr.metrics())
+    # The error after settle_time, on the straights (mode 0) and on the corners apart.
+    settled = np.zeros(len(run.t), dtype=bool)
+    settle = float(run.design.scenario.get("settle_time", 0.0))
+    for k, w in enumerate(run.windows):
+        start = max(w["start"], run.t0) if k == 0 else w["start"]
+        settled[w["start_index"]:w["end_index"]] = run.t[w["start_index"]:w["end_index"]] >= start + settle
+    for key, part in (("max_error_straights", tr.mode == 0), ("max_error_corners", tr.mode > 0)):
+        m[key] = float(run.error[settled & part].max()) if (settled & part).any() else float("nan")
+    suffix = "" if run.mode == "decentralized" else "_" + run.mode
+    name = run.design.name + suffix
+    files = []
+    top, error, gif = "fig_%s_top.png" % name, "fig_%s_error.png" % name, "%s.gif" % name
+    track_figures.fig_top(tr, os.path.join(out, top), ROBOT_COLOURS, title_mode)
+    files.append((top, "top view of the laps in the room (walls from the world file, the track, ground-truth "
+                       "trajectories per lap, robots and desired slots at a few instants), %s" % run.mode))
+    track_figures.fig_error(tr, os.path.join(out, error), TOLERANCE, title_mode)
+    files.append((error, "max |h| and max |theta_bar| in the track's frame against time, tolerance, shape switch, "
+                         "corners shaded, %s" % run.mode))
+    m["animation_frames"] = track_figures.animation(tr, os.path.join(out, gif), ROBOT_COLOURS)
+    files.append((gif, "animation of the run (%d frames, 1.5 s of sim time each, 10x real time): robots, sonar "
+                       "cones as long as their readings, desired slots, track, walls" % m["animation_frames"]))
+    return files
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", required=True, help="output directory")
@@ -614,6 +670,9 @@ def main():
                         help="a run to analyse, from bag SCENARIO_MODE.bag, over SECONDS of sim time (repeatable)")
     parser.add_argument("--captures", action="append", default=[], help="rviz capture PNGs (made after) to list")
     parser.add_argument("--rate-factor", default="10")
+    parser.add_argument("--spec-dir", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
+                                                           "scenarios"),
+                        help="where the specs are (a scenario.world path is relative to it)")
     parser.add_argument("--short", action="store_true")
     args = parser.parse_args()
     bags = args.bags or os.path.join(args.results, "bags")
@@ -668,6 +727,10 @@ def main():
         name = "fig8_switch3_%s.png" % mode
         fig_switch(run, os.path.join(out, name))
         figures.append((name, "Figure 8, column -> circle -> line -> column, %s" % mode))
+    for scenario, pair in runs.items():
+        for mode, run in pair.items():
+            if run.on_track:
+                figures += track_run_figures(run, metrics[(scenario, mode)], out, args.spec_dir)
     fig_errors({(s, 0): pair for s, pair in runs.items()}, os.path.join(out, "formation_error.png"))
     figures.append(("formation_error.png", "formation and observer errors against time, every run"))
     captures = []
