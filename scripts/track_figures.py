@@ -190,18 +190,22 @@ def _robot(ax, x, y, theta, colour, zorder=4, alpha=1.0):
             lw=1.5, zorder=zorder + 0.1)
 
 
-def _lap_windows(tr):
-    """(first index, last index, lap number) per lap of the formation's reference point."""
+def _lap_windows(tr, min_fraction=0.25):
+    """(first index, last index, title) per lap of the formation's reference point; a last lap shorter than
+    `min_fraction` of the track joins the one before."""
     run = tr.run
     if tr.laps is None:
-        return [(0, len(run.t) - 1, 1)]
+        return [(0, len(run.t) - 1, "the run")]
     lap = np.floor(tr.laps + 1e-9).astype(int)
     out = []
     for n in range(lap.max() + 1):
         idx = np.nonzero(lap == n)[0]
         if len(idx) > 1:
-            out.append((idx[0], idx[-1], n + 1))
-    return out
+            out.append([idx[0], idx[-1], n + 1, n + 1])
+    if len(out) > 1 and tr.laps[out[-1][1]] - tr.laps[out[-1][0]] < min_fraction:
+        out[-2][1], out[-2][3] = out[-1][1], out[-1][3]
+        out.pop()
+    return [(a, b, "lap %d" % first if first == last else "laps %d-%d" % (first, last)) for a, b, first, last in out]
 
 
 def fig_top(tr, path, colours, title_mode):
@@ -210,7 +214,7 @@ def fig_top(tr, path, colours, title_mode):
     laps = _lap_windows(tr)
     fig, axes = plt.subplots(1, len(laps), figsize=(5.2 * len(laps), 5.2), squeeze=False)
     t = run.t - run.time_origin
-    for ax, (a, b, n) in zip(axes[0], laps):
+    for ax, (a, b, lap_title) in zip(axes[0], laps):
         if tr.world:
             tr.world.draw(ax)
         ax.plot(tr.track.points[:, 0], tr.track.points[:, 1], "--", color="tab:orange", lw=1.2, zorder=2,
@@ -233,7 +237,7 @@ def fig_top(tr, path, colours, title_mode):
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         shapes = sorted(set(run.shape[a:b + 1]), key=run.shape[a:b + 1].index)
-        ax.set_title("lap %d: t = %.0f-%.0f s (%s)" % (n, t[a], t[b], " -> ".join(shapes)), fontsize=10)
+        ax.set_title("%s: t = %.0f-%.0f s (%s)" % (lap_title, t[a], t[b], " -> ".join(shapes)), fontsize=10)
         ax.grid(True, alpha=0.25)
     handles, labels = axes[0][0].get_legend_handles_labels()
     handles += [plt.Line2D([], [], marker="o", ls="none", mfc="0.6", mec="k", ms=10),

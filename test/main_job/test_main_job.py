@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end test of the main job, shortened: runs `scripts/main_job.sh --short --no-build` into a temporary
-results directory, then checks that every figure and rviz capture exists and is a real picture, and that the
-numbers in summary.json are within the bounds of the system rostests (test/formation.test with
+results directory, then checks that every figure and rviz capture exists and is a real picture, that the track
+run's animation is a GIF of more than 10 frames and under 5 MB, and that the numbers in summary.json are within the bounds of the system rostests (test/formation.test with
 formation_control's formation_checker): final formation error below the 0.05 m/rad tolerance, no collision,
 every command within the spec's limits, robots never overlapping (centres farther apart than their diameter).
 
@@ -29,11 +29,16 @@ ROBOT_DIAMETER = 2 * 0.18  # [m] AMIGOBOT_RADIUS in amigobot_sim/amigobot_model.
 TIME_LIMIT = 240.0  # [s] wall for the shortened job
 
 # What --short runs (scripts/main_job.sh) and must therefore produce.
-SHORT_RUNS = [("paper_section4", "centralized"), ("paper_section4", "decentralized"), ("switch3", "decentralized")]
+SHORT_RUNS = [("paper_section4", "centralized"), ("paper_section4", "decentralized"), ("switch3", "decentralized"),
+              ("room_track3", "decentralized")]
 FIGURES = ["fig2_trajectories_centralized.png", "fig3_trajectories_decentralized.png",
            "fig4_states_centralized.png", "fig5_states_decentralized.png",
            "fig6_snapshots_centralized.png", "fig7_snapshots_decentralized.png",
-           "fig8_switch3_decentralized.png", "formation_error.png"]
+           "fig8_switch3_decentralized.png", "formation_error.png",
+           "fig_room_track3_top.png", "fig_room_track3_error.png"]
+ANIMATIONS = ["room_track3.gif"]
+GIF_MAX_BYTES = 5 * 1024 * 1024
+SHORT_TRACK_LAPS = (0.8, 1.3)  # room_track3's 60 s at 0.25 m/s on its 13.9 m track: about one lap
 CAPTURES = ["rviz_%s_%s.png" % run for run in SHORT_RUNS]
 
 
@@ -90,6 +95,31 @@ def png_problem(path, min_width=400, min_height=300):
     return None
 
 
+def gif_problem(path, min_frames=11, max_bytes=GIF_MAX_BYTES):
+    """None if `path` is an animated GIF of at least `min_frames` frames, under `max_bytes`, with content."""
+    if not os.path.isfile(path):
+        return "missing"
+    size = os.path.getsize(path)
+    if size >= max_bytes or size < 20000:
+        return "%d bytes, not in [20000, %d)" % (size, max_bytes)
+    from PIL import Image
+
+    with Image.open(path) as image:
+        if image.format != "GIF":
+            return "not a GIF (%s)" % image.format
+        frames = getattr(image, "n_frames", 1)
+        width, height = image.size
+        if frames < min_frames:
+            return "only %d frames" % frames
+        if width < 300 or height < 200:
+            return "only %d x %d pixels" % (width, height)
+        image.seek(frames // 2)
+        colours = len(image.convert("RGB").getcolors(maxcolors=1 << 16) or [])
+    if colours < 10:
+        return "only %d colours in the middle frame (blank?)" % colours
+    return None
+
+
 def number(value):
     try:
         return float(value)
@@ -126,6 +156,10 @@ def main():
     for name in FIGURES + CAPTURES:
         problem = png_problem(os.path.join(results, name))
         checks.check("png_" + os.path.splitext(name)[0], problem is None, problem or "ok")
+    for name in ANIMATIONS:
+        problem = gif_problem(os.path.join(results, name))
+        checks.check("gif_" + os.path.splitext(name)[0], problem is None, problem or
+                     "ok, %d bytes" % os.path.getsize(os.path.join(results, name)))
 
     summary = os.path.join(results, "summary.json")
     try:
@@ -138,7 +172,8 @@ def main():
     report = os.path.join(results, "summary.md")
     text = open(report).read() if os.path.isfile(report) else ""
     checks.check("summary_has_design_reports", "## Design reports" in text and "### paper_section4" in text and
-                 "### switch3" in text)
+                 "### switch3" in text and "### room_track3" in text)
+    checks.check("summary_has_room_track3", "## room_track3" in text and "laps of the reference point" in text)
     for scenario, mode in SHORT_RUNS:
         m = metrics.get("%s/%s" % (scenario, mode))
         prefix = "%s_%s_" % (scenario, mode)
@@ -163,6 +198,17 @@ def main():
         if mode == "decentralized":
             observer = number(m.get("observer_error", {}).get("final"))
             checks.check(prefix + "observer_error_final", observer < TOLERANCE, "%.6f < %.2f" % (observer, TOLERANCE))
+    track = metrics.get("room_track3/decentralized")
+    if track:
+        laps = number(track.get("laps"))
+        checks.check("room_track3_laps", SHORT_TRACK_LAPS[0] <= laps <= SHORT_TRACK_LAPS[1],
+                     "%.2f laps of %.2f m in [%.1f, %.1f]" % (laps, number(track.get("track_length")),
+                                                              SHORT_TRACK_LAPS[0], SHORT_TRACK_LAPS[1]))
+        # 3 robots x 8 transducers x 10 Hz over 60 s: 14400; the recorder misses none of them.
+        readings = track.get("sonar_readings", 0)
+        checks.check("room_track3_sonar_recorded", readings > 0.9 * 3 * 8 * 10 * 60, "%d readings" % readings)
+        frames = track.get("animation_frames", 0)
+        checks.check("room_track3_animation_frames", frames > 10, "%d frames" % frames)
     c, d = metrics.get("paper_section4/centralized"), metrics.get("paper_section4/decentralized")
     if c and d:
         # The paper's claim: the observers reproduce the centralized law once they have converged, so both reach
