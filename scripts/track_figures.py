@@ -212,12 +212,13 @@ def fig_top(tr, path, colours, title_mode):
     """The laps in the room, one panel per lap: walls, track, trajectories, robots and slots at a few instants."""
     run, d = tr.run, tr.run.design
     laps = _lap_windows(tr)
-    fig, axes = plt.subplots(1, len(laps), figsize=(5.2 * len(laps), 5.2), squeeze=False)
+    size = (max(5.2 * len(laps), 8.5), 5.2 if len(laps) > 1 else 7.0)
+    fig, axes = plt.subplots(1, len(laps), figsize=size, squeeze=False)
     t = run.t - run.time_origin
     for ax, (a, b, lap_title) in zip(axes[0], laps):
         if tr.world:
             tr.world.draw(ax)
-        ax.plot(tr.track.points[:, 0], tr.track.points[:, 1], "--", color="tab:orange", lw=1.2, zorder=2,
+        ax.plot(tr.track.points[:, 0], tr.track.points[:, 1], "--", color="tab:orange", lw=1.1, zorder=3.5,
                 label="track (reference line)")
         for i, robot in enumerate(d.robots):
             ax.plot(run.x[a:b + 1, i], run.y[a:b + 1, i], "-", color=colours[i], lw=1.3, zorder=3,
@@ -231,8 +232,8 @@ def fig_top(tr, path, colours, title_mode):
             # The time label inside the track, towards the room's centre.
             inward = -centre / max(np.hypot(*centre), 1e-6)
             ax.annotate("t = %.0f s\n%s" % (t[j], run.shape[j]), centre, xytext=centre + 1.1 * inward, fontsize=7,
-                        ha="center", va="center", color="0.15", arrowprops={"arrowstyle": "-", "color": "0.5",
-                                                                           "lw": 0.6})
+                        ha="center", va="center", color="0.15",
+                        arrowprops={"arrowstyle": "-", "color": "0.5", "lw": 0.6})
         _frame_axes(ax, tr)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
@@ -243,11 +244,12 @@ def fig_top(tr, path, colours, title_mode):
     handles += [plt.Line2D([], [], marker="o", ls="none", mfc="0.6", mec="k", ms=10),
                 plt.Line2D([], [], marker="o", ls="none", mfc="none", mec="k", ms=10)]
     labels += ["robot at the labelled time (white line: heading)", "its desired slot then (dashed circle)"]
-    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
-    fig.suptitle("%s, %s: %.1f laps of the %.1f m track in the room, %.0f s simulated"
+    fig.legend(handles, labels, loc="lower center", ncol=4 if len(laps) > 1 else 2, fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+    fig.suptitle("%s, %s:\n%.1f laps of the %.1f m track in the room, %.0f s simulated"
                  % (d.name, title_mode(run.mode), tr.laps[-1] if tr.laps is not None else 0.0, tr.track.length,
                     t[-1]), fontsize=11)
-    fig.tight_layout(rect=(0, 0.12, 1, 0.95))
+    fig.tight_layout(rect=(0, 0.12 if len(laps) > 1 else 0.16, 1, 0.93))
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """End-to-end test of the main job, shortened: runs `scripts/main_job.sh --short --no-build` into a temporary
 results directory, then checks that every figure and rviz capture exists and is a real picture, that the track
-run's animation is a GIF of more than 10 frames and under 5 MB, and that the numbers in summary.json are within the bounds of the system rostests (test/formation.test with
-formation_control's formation_checker): final formation error below the 0.05 m/rad tolerance, no collision,
-every command within the spec's limits, robots never overlapping (centres farther apart than their diameter).
+run's animation is a GIF of more than 10 frames and under 5 MB, and that the numbers in summary.json are within
+the bounds of the system rostests (test/formation.test with formation_control's formation_checker): final
+formation error below the 0.05 m/rad tolerance, no collision, every command within the spec's limits, robots never
+overlapping (centres farther apart than their diameter).
 
   /usr/bin/python3 test/main_job/test_main_job.py --junit build/test_results/main_job/main_job.xml [--keep DIR]
 
