@@ -1,5 +1,6 @@
 <!-- One run of the main job (scripts/main_job.sh): the formation in simulation (launch/sim_formation.launch:
-     headless; sonar only when sonar_rate > 0, for the runs in a world) and the recorder. The simulator starts paused and counts the recorder among the nodes it
+     headless, sonar on for the safety layer, recorded for the runs in a world) and the recorder. The simulator
+     starts paused and counts the recorder among the nodes it
      waits for (listeners:=1: it subscribes to every robot's ground_truth, cmd_vel and observer_state and to the
      broadcast), so the bag holds the run from t = 0. The recorder is required and stops itself after `duration` s
      of sim time (rosbag counts ros::Time, i.e. /clock), which ends the launch with the bag closed.
@@ -16,9 +17,9 @@
   <arg name="bag" doc="output bag path"/>
   <arg name="duration" doc="[s] of simulated time to record"/>
   <arg name="robot_topics" doc="every robot's ground_truth, cmd_vel and observer_state topics (and its sonar/0..7
-       when sonar_rate > 0)"/>
-  <arg name="sonar_rate" default="0" doc="sonar firings per second per transducer; 0: no sonar"/>
+       for a run in a world)"/>
   <arg name="start_timeout" default="120" doc="[s] wall for every node to come up before the run fails"/>
+  <arg name="safety" default="true" doc="the sonar safety layer (sonar on)"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="/platoon_broadcaster/robot_radius" value="$(arg marker_radius)"/>
@@ -28,7 +29,8 @@
     <arg name="mode" value="$(arg mode)"/>
     <arg name="pose_source" value="$(arg pose_source)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/>
-    <arg name="sonar_rate" value="$(arg sonar_rate)"/>
+    <arg name="sonar_rate" value="$(eval 10.0 if safety else 0.0)"/>
+    <arg name="safety" value="$(arg safety)"/>
     <arg name="rviz" value="false"/>
     <arg name="record" value="false"/>
     <arg name="listeners" value="1" doc="the recorder below"/>

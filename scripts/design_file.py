@@ -90,16 +90,20 @@ class Design:
         self.limits = {key: float(value) for key, value in header["limits"].items()}
         self.states = list(header.get("states", []))
         self.scenario = header.get("scenario", {}) or {}
+        # A track's (shape, curvature) modes 1..; their blocks carry `mode: K` (the figures use mode 0's).
+        self.track_modes = [(str(m["shape"]), float(m["curvature"])) for m in header.get("track_modes", []) or []]
         n = n_robots + self.H.shape[0]
         self.order, self.L, self.exact = {}, {}, {}
         self.verification = {}
-        # A track's control modes (`track_modes`, one model and robot blocks per mode, each tagged `mode: m`):
-        # their observers, mode_L[m][robot]; the untagged documents are mode 0 (the straights).
-        self.track_modes = list(header.get("track_modes", []) or [])
+        # A track's control modes: one model and robot blocks per mode, each tagged `mode: m`; their observers go
+        # to mode_L[m][robot] (make_figures' observer error on a track), the untagged documents are mode 0.
         self.mode_L, self.mode_order = {}, {}
         for doc in docs[1:]:
-            if "mode" in doc:
-                mode, name = int(doc["mode"]), doc.get("robot")
+            mode = int(doc.get("mode", 0))
+            if not 0 <= mode <= len(self.track_modes):
+                _fail("mode", "block for mode %d, the header lists %d track_modes" % (mode, len(self.track_modes)))
+            if mode > 0:
+                name = doc.get("robot")
                 if name is not None and (robot is None or name == robot):
                     order = int(doc["observer"]["order"])
                     self.mode_order.setdefault(mode, {})[name] = order

@@ -98,15 +98,16 @@ for r in "${runs[@]}"; do
   t_run=$(date +%s%N)
   name="${s}_${mode}"
   bag="$results/bags/$name.bag"
-  # A run in a world (scenario.world) has sonar on, recorded for the animation's cones.
-  sonar_rate=0
+  # The sonar (on for the safety layer) is recorded for a run in a world (scenario.world): the animation's cones.
+  record_sonar=0
   /usr/bin/python3 -c 'import sys, yaml
 sys.exit(0 if (yaml.safe_load(open(sys.argv[1])).get("scenario") or {}).get("world") else 1)' "scenarios/$s.yaml" &&
-    sonar_rate=10
+    record_sonar=1
   robot_topics="$(/usr/bin/python3 -c 'import sys, yaml
-kinds = ["ground_truth", "cmd_vel", "observer_state"] + (["sonar/%d" % k for k in range(8)] if sys.argv[2] != "0" else [])
+kinds = ["ground_truth", "cmd_vel", "observer_state", "safety_intervention_time"]
+kinds += ["sonar/%d" % k for k in range(8)] if sys.argv[2] == "1" else []
 print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["robots"] for t in kinds))' \
-    "scenarios/$s.yaml" "$sonar_rate")"
+    "scenarios/$s.yaml" "$record_sonar")"
   marker_radius=0.18   # AmigoBot-sized footprints in rviz; the paper's example is 30 m wide: draw them 0.8 m
   [ "$s" = paper_section4 ] && marker_radius=0.8
   port="$(free_port)"
@@ -115,7 +116,7 @@ print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["rob
   # recorder (required) ends the launch after `duration` s of sim time.
   roslaunch -p "$port" launch/main_job.launch spec:="$REPO_ROOT/scenarios/$s.yaml" \
     design:="$results/designs/$s.design.yaml" mode:="$mode" rate_factor:="$rate_factor" marker_radius:="$marker_radius" \
-    sonar_rate:="$sonar_rate" bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" > "$results/logs/$name.log" 2>&1 &
+    bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" > "$results/logs/$name.log" 2>&1 &
   launch_pids=($!)
   wait "${launch_pids[0]}" || true   # roslaunch ends when the required recorder does, or when a node fails
   launch_pids=()

@@ -9,8 +9,8 @@
 
 #include <charconv>
 #include <cmath>
-#include <optional>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -482,7 +482,7 @@ struct Document
     UNKNOWN
   };
   Kind kind = Kind::UNKNOWN;
-  std::string robot;  ///< Kind::ROBOT only
+  std::string robot;       ///< Kind::ROBOT only
   int mode = 0;            ///< MODEL, ROBOT: the control mode (`mode: K` as the first line; absent: 0)
   bool mode_known = true;  ///< false: the fast scan could not read K (the parsed YAML says)
   std::string_view text;
@@ -827,10 +827,10 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     }
   }
   const int mode_count = d.modeCount();
-  const auto modeAt = [&d](int m) -> ControlMode& { return m == 0 ? d : d.track_modes[static_cast<size_t>(m - 1)]; };
+  const auto mode_at = [&d](int m) -> ControlMode& { return m == 0 ? d : d.track_modes[static_cast<size_t>(m - 1)]; };
   for (int m = 0; m < mode_count; ++m)
   {
-    ControlMode& mode = modeAt(m);
+    ControlMode& mode = mode_at(m);
     mode.B.assign(robot_count, Matrix());
     mode.C.assign(robot_count, Matrix());
     mode.observers.assign(robot_count, ObserverGains());
@@ -876,8 +876,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     if (doc.mode < 0 || doc.mode >= mode_count)
     {
       fail("mode", where + " is for mode " + std::to_string(doc.mode) + ", but the header lists " +
-                       std::to_string(mode_count) + " (mode 0 and " + std::to_string(mode_count - 1) +
-                       " track_modes)");
+                       std::to_string(mode_count) + " (mode 0 and " + std::to_string(mode_count - 1) + " track_modes)");
     }
     if (doc.kind == Document::Kind::MODEL)
     {
@@ -888,7 +887,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
       model_seen[doc.mode] = true;
       if (options.read_model)
       {
-        readModel(parse(" (model)"), d, doc.mode, &modeAt(doc.mode));
+        readModel(parse(" (model)"), d, doc.mode, &mode_at(doc.mode));
       }
       continue;
     }
@@ -906,7 +905,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
     {
       continue;
     }
-    readRobot(parse(" (robot " + d.robots[robot] + ")"), robot, d, doc.mode, &modeAt(doc.mode));
+    readRobot(parse(" (robot " + d.robots[robot] + ")"), robot, d, doc.mode, &mode_at(doc.mode));
   }
   for (int m = 0; m < mode_count; ++m)
   {

@@ -8,6 +8,7 @@
 #include "formation_control/observer_controller.h"
 #include "formation_control/platoon_functions.h"
 
+#include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <tf2_msgs/TFMessage.h>
@@ -63,10 +64,14 @@ private:
   // A track: the robot's own lane and projection give its heading error and its nominal command.
   std::shared_ptr<const Track> track_;
   ArcLengthFollower own_arc_;
-  double nominal_speed_ = 0.0;      ///< a [m/s]
+  double nominal_speed_ = 0.0;  ///< a [m/s]
   Limits limits_;
   std::map<std::string, double> lanes_;  ///< this robot's lane q_i [m] in each shape
   std::string status_ = "waiting for the first broadcast";
+  /// The sonar safety layer (~applied_topic): what it applied replaces the last step's input in the observer.
+  void onApplied(const geometry_msgs::Twist::ConstPtr& msg);
+  ros::Subscriber applied_sub_;
+  bool awaiting_applied_ = false;
 };
 
 }  // namespace formation_control
