@@ -3,29 +3,32 @@
 # under Xvfb, fed by the end of the bag replayed on a private master, then `import -window root`.
 # The broadcaster's markers carry whole trails, so replaying the last seconds shows robots, trails, desired
 # slots and the path line as they were at the end of the run.
-#   scripts/capture_rviz.sh BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS | --fit-map] [--replay SECONDS]
+#   scripts/capture_rviz.sh BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS | --fit-map] [--no-trails] [--replay SECONDS]
 #     --until     capture the run as it was at this sim time [s] (default: the bag's end)
 #     --fit-last  fit the view to the robots' last SECONDS of motion (default: the whole run)
 #     --fit-map   fit the view to the obstacles of the recorded /map (a room: its walls) and the robots
+#     --no-trails hide the broadcaster's "trails" markers (laps of trails would cover the track line)
 #     --replay    sim seconds replayed before the capture (default 4: two marker messages at rate_factor 10)
 # Needs a sourced workspace (formation_control's messages) and Debian's rviz, xvfb, x11-utils, imagemagick.
 set -euo pipefail
 # shellcheck source=scripts/env.sh
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 
-usage() { echo "usage: $0 BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS | --fit-map] [--replay SECONDS]" >&2; exit 2; }
+usage() { echo "usage: $0 BAG OUT.png [--until SIM_TIME] [--fit-last SECONDS | --fit-map] [--no-trails] [--replay SECONDS]" >&2; exit 2; }
 [ $# -ge 2 ] || usage
 bag="$(realpath "$1")"
 out="$(realpath -m "$2")"
 shift 2
 fit_last=0   # 0: fit the whole run
 fit_map=0    # 1: fit the map's obstacles too
+trails=true  # false: the MarkerArray display hides the "trails" namespace
 replay=4     # [s] of sim time replayed before the capture
 until=0      # 0: the bag's end
 while [ $# -gt 0 ]; do
   case "$1" in
     --fit-last) fit_last="$2"; shift 2 ;;
     --fit-map) fit_map=1; shift ;;
+    --no-trails) trails=false; shift ;;
     --replay) replay="$2"; shift 2 ;;
     --until) until="$2"; shift 2 ;;
     *) usage ;;
@@ -91,9 +94,9 @@ EOF
 
 # rviz/formation.rviz with the view re-centred (the Current view's X, Y and Scale) and no Displays panel.
 config="$work/formation.rviz"
-/usr/bin/python3 - "$REPO_ROOT/rviz/formation.rviz" "$config" "$centre_x" "$centre_y" "$scale" << 'EOF'
+/usr/bin/python3 - "$REPO_ROOT/rviz/formation.rviz" "$config" "$centre_x" "$centre_y" "$scale" "$trails" << 'EOF'
 import sys
-source, target, x, y, scale = sys.argv[1:6]
+source, target, x, y, scale, trails = sys.argv[1:7]
 lines, in_current, in_panels = [], False, False
 for line in open(source):
     stripped = line.strip()
@@ -113,6 +116,9 @@ for line in open(source):
         key = stripped.split(":")[0]
         indent = line[: len(line) - len(line.lstrip())]
         line = "%s%s: %s\n" % (indent, key, {"X": x, "Y": y, "Scale": scale}[key])
+    if trails == "false" and stripped == "Namespaces: {}":
+        indent = line[: len(line) - len(line.lstrip())]
+        line = "%sNamespaces:\n%s  trails: false\n" % (indent, indent)
     lines.append(line)
 open(target, "w").write("".join(lines))
 EOF

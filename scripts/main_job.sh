@@ -148,7 +148,7 @@ if $rviz; then
 print(json.load(open(sys.argv[1]))[sys.argv[2]]["t_end"])' "$results/summary.json" "$s/$mode")"
     fit=()
     [ "$s" = switch3 ] && fit=(--fit-last 25)   # a 40 m run: show its end, robots big enough to see
-    [ "$s" = room_track3 ] && fit=(--fit-map)     # the whole room, walls included
+    [ "$s" = room_track3 ] && fit=(--fit-map --no-trails)   # the whole room and the track line, laps of trails hidden
     bash scripts/capture_rviz.sh "$results/bags/${s}_${mode}.bag" "$results/rviz_${s}_${mode}.png" \
       --until "$until" "${fit[@]}" > "$results/logs/rviz_${s}_${mode}.log" 2>&1 ||
       { echo "main_job: rviz capture of $s $mode failed (log $results/logs/rviz_${s}_${mode}.log):" >&2;

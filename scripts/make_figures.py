@@ -750,7 +750,7 @@ def main():
                      "the paper's shape has zero offsets, so the "
                      "broadcaster draws both desired slots at the formation's reference point on the path line")
         if os.path.basename(c).startswith("rviz_room_track3"):
-            what += "; the view fits the room: its map (walls black) from the simulator's latched /map"
+            what += "; the view fits the room: its map (walls black) from the simulator's latched /map; trails hidden"
         captures.append((os.path.basename(c), what))
     write_summary(os.path.join(out, "summary.md"), runs, metrics, designs, figures, captures, args)
     with open(os.path.join(out, "summary.json"), "w") as stream:

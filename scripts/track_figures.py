@@ -249,7 +249,7 @@ def fig_top(tr, path, colours, title_mode):
     fig.suptitle("%s, %s:\n%.1f laps of the %.1f m track in the room, %.0f s simulated"
                  % (d.name, title_mode(run.mode), tr.laps[-1] if tr.laps is not None else 0.0, tr.track.length,
                     t[-1]), fontsize=11)
-    fig.tight_layout(rect=(0, 0.12 if len(laps) > 1 else 0.16, 1, 0.93))
+    fig.tight_layout(rect=(0, 0.15 if len(laps) > 1 else 0.16, 1, 0.93))
     fig.savefig(path, dpi=100)
     plt.close(fig)
 
