@@ -1,5 +1,6 @@
 <!-- One run of the main job (scripts/main_job.sh): the formation in simulation (launch/sim_formation.launch:
-     headless, sonar only for the safety layer) and the recorder. The simulator starts paused and counts the recorder among the nodes it
+     headless, sonar on for the safety layer, recorded for the runs in a world) and the recorder. The simulator
+     starts paused and counts the recorder among the nodes it
      waits for (listeners:=1: it subscribes to every robot's ground_truth, cmd_vel and observer_state and to the
      broadcast), so the bag holds the run from t = 0. The recorder is required and stops itself after `duration` s
      of sim time (rosbag counts ros::Time, i.e. /clock), which ends the launch with the bag closed.
@@ -15,7 +16,8 @@
        needs larger ones to be seen)"/>
   <arg name="bag" doc="output bag path"/>
   <arg name="duration" doc="[s] of simulated time to record"/>
-  <arg name="robot_topics" doc="every robot's ground_truth, cmd_vel and observer_state topics"/>
+  <arg name="robot_topics" doc="every robot's ground_truth, cmd_vel and observer_state topics (and its sonar/0..7
+       for a run in a world)"/>
   <arg name="start_timeout" default="120" doc="[s] wall for every node to come up before the run fails"/>
   <arg name="safety" default="true" doc="the sonar safety layer (sonar on)"/>
 
@@ -36,7 +38,7 @@
   </include>
 
   <!-- What the figures, the summary and the rviz capture need: the broadcast, each robot's ground truth, commands
-       and controller state, the rviz markers (trails are cumulative in each marker message), the map, static tf
+       and controller state (and sonar readings when on), the rviz markers (trails are cumulative in each marker message), the map, static tf
        and the collision count. Topics are named, not matched by a regex: rosbag subscribes to regex matches only
        once the clock runs, and the simulator waits for this recorder before it lets the clock run. -->
   <node pkg="rosbag" type="record" name="main_job_record" required="true"

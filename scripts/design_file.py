@@ -95,11 +95,21 @@ class Design:
         n = n_robots + self.H.shape[0]
         self.order, self.L, self.exact = {}, {}, {}
         self.verification = {}
+        # A track's control modes: one model and robot blocks per mode, each tagged `mode: m`; their observers go
+        # to mode_L[m][robot] (make_figures' observer error on a track), the untagged documents are mode 0.
+        self.mode_L, self.mode_order = {}, {}
         for doc in docs[1:]:
             mode = int(doc.get("mode", 0))
             if not 0 <= mode <= len(self.track_modes):
                 _fail("mode", "block for mode %d, the header lists %d track_modes" % (mode, len(self.track_modes)))
             if mode > 0:
+                name = doc.get("robot")
+                if name is not None and (robot is None or name == robot):
+                    order = int(doc["observer"]["order"])
+                    self.mode_order.setdefault(mode, {})[name] = order
+                    self.mode_L.setdefault(mode, {})[name] = read_matrix(
+                        doc["observer"]["L"], "mode %d %s.observer.L" % (mode, name), order, n) if order > 0 \
+                        else np.zeros((0, n))
                 continue
             if "model" in doc:
                 if robot is None:  # like the C++ reader, a one-robot read skips the model

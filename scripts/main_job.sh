@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # The main job: install, build, then reproduce the paper's figures in simulation, headless, into results/:
 # the two-robot example of Section 4 (scenarios/paper_section4.yaml) under centralized and decentralized
-# control (Figures 2-7) and the three-robot formation change of Figure 8 (scenarios/switch3.yaml, both modes),
-# each run recorded to a bag, the figures and summary.md made from the bags (scripts/make_figures.py), one
-# offscreen rviz capture per run (scripts/capture_rviz.sh).
+# control (Figures 2-7), the three-robot formation change of Figure 8 (scenarios/switch3.yaml, both modes) and
+# three robots lapping a closed track in a room (scenarios/room_track3.yaml, decentralized, with sonar), each run
+# recorded to a bag, the figures, the track run's animation and summary.md made from the bags
+# (scripts/make_figures.py), one offscreen rviz capture per run (scripts/capture_rviz.sh).
 #   bash scripts/main_job.sh [--short] [--results DIR] [--no-build] [--no-rviz]
-#     --short     shortened runs (the test's version): paper 20 s, switch3 decentralized only and shorter
+#     --short     shortened runs (the test's version): paper 20 s, switch3 decentralized only and shorter,
+#                 room_track3 one lap
 #     --results   output directory (default: results/)
 #     --no-build  skip install and build; use the workspace in $MAIN_JOB_SETUP (default devel/setup.bash)
 #     --no-rviz   skip the rviz captures
@@ -46,10 +48,11 @@ fi
 # formation_control's system rostests do (the controllers keep up with 10 on this 2-core machine).
 rate_factor="${MAIN_JOB_RATE_FACTOR:-10}"
 if $short; then
-  runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70")
+  runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70"
+        "room_track3 decentralized 60")
 else
   runs=("paper_section4 centralized 25" "paper_section4 decentralized 25"
-        "switch3 centralized 160" "switch3 decentralized 160")
+        "switch3 centralized 160" "switch3 decentralized 160" "room_track3 decentralized 140")
 fi
 scenarios=()
 for r in "${runs[@]}"; do
@@ -64,7 +67,7 @@ elapsed() { awk -v a="$1" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) /
 
 mkdir -p "$results/bags" "$results/designs" "$results/logs"
 rm -f "$results"/fig*.png "$results"/rviz_*.png "$results"/formation_error.png "$results"/summary.md \
-  "$results"/summary.json "$results"/bags/*.bag
+  "$results"/summary.json "$results"/bags/*.bag "$results"/*.gif "$results"/*.mp4
 
 progress "designing ${scenarios[*]} (observer_design) ..."
 for s in "${scenarios[@]}"; do
@@ -95,9 +98,16 @@ for r in "${runs[@]}"; do
   t_run=$(date +%s%N)
   name="${s}_${mode}"
   bag="$results/bags/$name.bag"
+  # The sonar (on for the safety layer) is recorded for a run in a world (scenario.world): the animation's cones.
+  record_sonar=0
+  /usr/bin/python3 -c 'import sys, yaml
+sys.exit(0 if (yaml.safe_load(open(sys.argv[1])).get("scenario") or {}).get("world") else 1)' "scenarios/$s.yaml" &&
+    record_sonar=1
   robot_topics="$(/usr/bin/python3 -c 'import sys, yaml
-print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["robots"]
-               for t in ("ground_truth", "cmd_vel", "observer_state", "safety_intervention_time")))' "scenarios/$s.yaml")"
+kinds = ["ground_truth", "cmd_vel", "observer_state", "safety_intervention_time"]
+kinds += ["sonar/%d" % k for k in range(8)] if sys.argv[2] == "1" else []
+print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["robots"] for t in kinds))' \
+    "scenarios/$s.yaml" "$record_sonar")"
   marker_radius=0.18   # AmigoBot-sized footprints in rviz; the paper's example is 30 m wide: draw them 0.8 m
   [ "$s" = paper_section4 ] && marker_radius=0.8
   port="$(free_port)"
@@ -138,6 +148,7 @@ if $rviz; then
 print(json.load(open(sys.argv[1]))[sys.argv[2]]["t_end"])' "$results/summary.json" "$s/$mode")"
     fit=()
     [ "$s" = switch3 ] && fit=(--fit-last 25)   # a 40 m run: show its end, robots big enough to see
+    [ "$s" = room_track3 ] && fit=(--fit-map --no-trails)   # the whole room and the track line, laps of trails hidden
     bash scripts/capture_rviz.sh "$results/bags/${s}_${mode}.bag" "$results/rviz_${s}_${mode}.png" \
       --until "$until" "${fit[@]}" > "$results/logs/rviz_${s}_${mode}.log" 2>&1 ||
       { echo "main_job: rviz capture of $s $mode failed (log $results/logs/rviz_${s}_${mode}.log):" >&2;
