@@ -84,6 +84,32 @@ TEST(Collisions, RobotStopsAtAWall)
   EXPECT_EQ(sim.collisionCount(), 1u);
 }
 
+TEST(Clearance, ClosestApproachToAWallIsTracked)
+{
+  // Wall face at x = 2.0; the robot stops 0.3 m short of it (surface), so the closest approach is 0.3 m capped at
+  // WALL_CLEARANCE_REACH, then 0.12 m after creeping closer.
+  auto world = std::make_shared<World>(World::fromShapes({{2.05, -5.0, 2.05, 5.0, 0.1}}, {}, 0.01, 0.5));
+  Simulator sim(quietConfig(), {{"a", {0.0, 0.0, 0.0}}}, world);
+  EXPECT_EQ(sim.state(0).closest_wall, std::numeric_limits<double>::infinity());
+  sim.step();
+  EXPECT_NEAR(sim.state(0).closest_wall, WALL_CLEARANCE_REACH, 1e-9);  // 1.82 m away: beyond the reach
+  const double target_x = 2.0 - AMIGOBOT_RADIUS - 0.12;
+  for (int k = 0; k < 4000 && sim.state(0).ground_truth.x < target_x; ++k)
+  {
+    sim.setCommand(0, 0.2, 0.0);
+    sim.step();
+  }
+  drive(sim, 0, 0.0, 0.0, 2.0);
+  const double surface = 2.0 - (sim.state(0).ground_truth.x + AMIGOBOT_RADIUS);
+  EXPECT_NEAR(sim.state(0).closest_wall, surface, 0.011);  // the grid's 1 cm cells
+  EXPECT_LT(sim.state(0).closest_wall, 0.125);
+  EXPECT_EQ(sim.collisionCount(), 0u);
+  // Empty world: nothing to approach.
+  Simulator open_plane(quietConfig(), {{"a", {0.0, 0.0, 0.0}}});
+  drive(open_plane, 0, 0.5, 0.0, 1.0);
+  EXPECT_EQ(open_plane.state(0).closest_wall, std::numeric_limits<double>::infinity());
+}
+
 TEST(Watchdog, StaleCommandStopsTheRobot)
 {
   SimulatorConfig config = quietConfig();

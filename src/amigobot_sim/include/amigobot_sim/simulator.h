@@ -9,6 +9,7 @@
 #define AMIGOBOT_SIM_SIMULATOR_H
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -52,11 +53,17 @@ struct RobotState
   double last_command_time{-1.0};  ///< s; < 0: never commanded
   bool watchdog_stopped{true};     ///< no fresh command: target speed is zero
   bool motors_enabled{true};
-  bool in_contact{false};         ///< touching a wall or a robot after the last step
-  uint64_t collisions{0};         ///< contact events involving this robot
+  bool in_contact{false};  ///< touching a wall or a robot after the last step
+  uint64_t collisions{0};  ///< contact events involving this robot
+  /// Smallest surface distance [m] to a wall or box since the start, looked for up to WALL_CLEARANCE_REACH
+  /// (that value when nothing came closer; +infinity in an empty world).
+  double closest_wall{std::numeric_limits<double>::infinity()};
   uint64_t watchdog_stops{0};     ///< times the watchdog stopped a commanded robot
   uint64_t rejected_commands{0};  ///< non-finite commands
 };
+
+/// How far beyond its surface a robot's distance to the walls is tracked (RobotState::closest_wall) [m].
+constexpr double WALL_CLEARANCE_REACH = 0.2;
 
 struct SonarReading
 {

@@ -363,6 +363,15 @@ void Simulator::step()
       }
     }
   }
+  if (!world_->empty())
+  {
+    for (RobotState& r : robots_)
+    {
+      const double centre =
+          world_->nearestObstacle(r.ground_truth.x, r.ground_truth.y, config_.robot_radius + WALL_CLEARANCE_REACH);
+      r.closest_wall = std::min(r.closest_wall, centre - config_.robot_radius);
+    }
+  }
   fireSonars();
 }
 

@@ -10,6 +10,7 @@
 #include <ros/network.h>
 #include <ros/package.h>
 #include <rosgraph_msgs/Clock.h>
+#include <std_msgs/Float64.h>
 #include <std_msgs/UInt32.h>
 #include <xmlrpcpp/XmlRpcClient.h>
 
@@ -560,6 +561,7 @@ bool SimulatorRos::init(std::string& error)
   publishStatic();
   publishMap();
   publishCollisions();
+  publishClosestWall(true);
   ROS_INFO(
       "amigobot_sim: %zu robots, step %.4f s, rate_factor %g%s%s, odometry noise %s, sonar %g Hz per transducer"
       " (%s), world %s, limits v %.3f m/s w %.3f rad/s a %.3f m/s^2 alpha %.3f rad/s^2",
@@ -578,6 +580,7 @@ void SimulatorRos::advertise()
   map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("/map", 1, true);
   diagnostics_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   collisions_pub_ = pnh_.advertise<std_msgs::UInt32>("collisions", 1, true);
+  closest_wall_pub_ = pnh_.advertise<std_msgs::Float64>("closest_wall", 1, true);
   tf_pub_ = advertiseCounted<tf2_msgs::TFMessage>(nh_, "/tf", 100);
   static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
   io_.resize(sim_->robotCount());
@@ -1042,7 +1045,9 @@ void SimulatorRos::stepAndPublish()
                event.other < 0 ? "a wall" : io_[static_cast<size_t>(event.other)].name.c_str());
     }
     publishCollisions();
+    publishClosestWall(true);
   }
+  publishClosestWall(false);
   if (sim_->stepCount() % diagnostics_every_ == 0)
   {
     publishDiagnostics();
@@ -1099,6 +1104,23 @@ void SimulatorRos::publishStates()
   if (tf_pub_.wanted())
   {
     tf_pub_.pub.publish(transforms_);
+  }
+}
+
+void SimulatorRos::publishClosestWall(bool always)
+{
+  double closest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < sim_->robotCount(); ++i)
+  {
+    closest = std::min(closest, sim_->state(i).closest_wall);
+  }
+  // Latched, and sent again only when it drops by a millimetre: a checker reads the run's closest approach.
+  if (always || closest < published_closest_wall_ - 1e-3)
+  {
+    published_closest_wall_ = closest;
+    std_msgs::Float64 msg;
+    msg.data = closest;
+    closest_wall_pub_.publish(msg);
   }
 }
 
@@ -1173,6 +1195,7 @@ void SimulatorRos::publishDiagnostics()
       status.message = "idle: no cmd_vel yet";
     }
     status.values.push_back(keyValue("collisions", str(state.collisions)));
+    status.values.push_back(keyValue("closest_wall", str(state.closest_wall)));
     status.values.push_back(keyValue("watchdog_stops", str(state.watchdog_stops)));
     status.values.push_back(keyValue("rejected_commands", str(state.rejected_commands)));
     status.values.push_back(keyValue("motors_enabled", state.motors_enabled ? "true" : "false"));

@@ -59,6 +59,7 @@ protected:
     settle_time_ = settle_time_ > 0.0 ? settle_time_ : design_.scenario.settle_time;
     pnh.param("tolerance", tolerance_, 0.05);
     pnh.param("min_distance", min_distance_, 0.0);
+    pnh.param("wall_clearance", wall_clearance_, 0.05);
     // Centres closer than one diameter means the simulated AmigoBots overlap.
     min_distance_ = std::max(min_distance_, 2.0 * formation_design::AMIGOBOT_RADIUS);
     pnh.param("stale_at", stale_at_, 20.0);
@@ -101,6 +102,8 @@ protected:
       relay_pub_ = nh_.advertise<PlatoonState>("/platoon/state", 5);
     }
     subs_.push_back(nh_.subscribe("/amigobot_sim/collisions", 1, &FormationChecker::onCollisions, this));
+    subs_.push_back(nh_.subscribe<std_msgs::Float64>(
+        "/amigobot_sim/closest_wall", 1, [this](const std_msgs::Float64::ConstPtr& m) { closest_wall_ = m->data; }));
     subs_.push_back(nh_.subscribe("/diagnostics", 50, &FormationChecker::onDiagnostics, this));
   }
 
@@ -397,6 +400,8 @@ protected:
       }
       EXPECT_LT(w.max_error_settled, tolerance_) << "event " << k << " at t = " << w.start;
     }
+    std::cout << "  closest approach to a wall or box " << closest_wall_ << " m (surface; tracked up to 0.2 m)"
+              << std::endl;
     std::cout << "  min centre distance " << min_distance_seen_ << " m, collisions " << collisions_ << ", peak |v| "
               << peak_v_ << " m/s, peak |omega| " << peak_w_ << " rad/s, " << commands_ << " commands" << std::endl;
     std::cout << "  controllers first running at";
@@ -422,6 +427,7 @@ protected:
       EXPECT_LT(first_cmd_time_[i], START_LATENCY) << design_.robots[i] << "'s first command came late";
     }
     EXPECT_EQ(collisions_, 0u);
+    EXPECT_GE(closest_wall_, wall_clearance_) << "a robot came closer than " << wall_clearance_ << " m to a wall";
     EXPECT_GT(min_distance_seen_, min_distance_)
         << "centre distance at or below " << min_distance_ << " m (the robots' diameter, or ~min_distance)";
     EXPECT_EQ(limit_violations_, 0);
@@ -453,6 +459,8 @@ protected:
   double first_broadcast_ = -1.0;
   std::vector<Window> windows_;
   uint32_t last_event_id_ = 0, collisions_ = 0;
+  double closest_wall_ = std::numeric_limits<double>::infinity();  ///< the simulator's, surface [m]
+  double wall_clearance_ = 0.05;                                   ///< [m] required to walls and boxes
   double min_distance_seen_ = std::numeric_limits<double>::infinity();
   double peak_v_ = 0.0, peak_w_ = 0.0, last_error_ = 0.0;
   int commands_ = 0, limit_violations_ = 0;

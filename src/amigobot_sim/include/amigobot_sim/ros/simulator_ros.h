@@ -101,6 +101,9 @@ private:
   void publishStates();
   void publishDiagnostics();
   void publishCollisions();
+  /// ~closest_wall (std_msgs/Float64, latched): the smallest surface distance [m] of any robot to a wall or box so
+  /// far (capped at WALL_CLEARANCE_REACH; +inf in an empty world).
+  void publishClosestWall(bool always);
 
   void onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr& msg);
   bool onEnableMotors(size_t robot, std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
@@ -120,6 +123,8 @@ private:
   ros::Publisher map_pub_;
   ros::Publisher diagnostics_pub_;
   ros::Publisher collisions_pub_;
+  ros::Publisher closest_wall_pub_;
+  double published_closest_wall_ = std::numeric_limits<double>::infinity();
   ros::ServiceServer reset_srv_;
   ros::ServiceServer set_pose_srv_;
   ros::ServiceServer step_srv_;
