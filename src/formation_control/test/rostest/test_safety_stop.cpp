@@ -2,6 +2,7 @@
 // safety_demand; from ground truth, every robot must reach the demanded speed, stop, and stop short (>= 0.05 m,
 // surface to wall or surface to surface) of what it was driven at, without a collision.
 #include <formation_design/types.h>
+#include "../sim_clock.h"
 
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
@@ -88,26 +89,7 @@ protected:
     }
   }
 
-  bool runUntil(double until)
-  {
-    ros::WallTime last_progress = ros::WallTime::now();
-    double last_t = ros::Time::now().toSec();
-    while (ros::ok() && ros::Time::now().toSec() < until)
-    {
-      ros::WallDuration(0.01).sleep();
-      const double t = ros::Time::now().toSec();
-      if (t > last_t)
-      {
-        last_t = t;
-        last_progress = ros::WallTime::now();
-      }
-      else if ((ros::WallTime::now() - last_progress).toSec() > 30.0)
-      {
-        return false;
-      }
-    }
-    return true;
-  }
+  bool runUntil(double until) { return formation_control::runUntilSimTime(until); }
 
   ros::NodeHandle nh_;
   std::string case_;

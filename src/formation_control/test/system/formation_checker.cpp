@@ -6,6 +6,7 @@
 // starts at t = 0 with every node listening, so the first broadcast and every controller's first command must come
 // right after t = 0. Modes (~check): formation | stale (cuts the broadcast for a while) | kill (kills one
 // controller node).
+#include "../sim_clock.h"
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
 #include "formation_control/platoon_functions.h"
@@ -339,27 +340,7 @@ protected:
     return client.execute("shutdown", kill_args, kill_result);
   }
 
-  /// Spins (the AsyncSpinner delivers) until sim time reaches `until`; false if the clock stops for 30 s wall.
-  bool runUntil(double until)
-  {
-    ros::WallTime last_progress = ros::WallTime::now();
-    double last_t = ros::Time::now().toSec();
-    while (ros::ok() && ros::Time::now().toSec() < until)
-    {
-      ros::WallDuration(0.01).sleep();
-      const double t = ros::Time::now().toSec();
-      if (t > last_t)
-      {
-        last_t = t;
-        last_progress = ros::WallTime::now();
-      }
-      else if ((ros::WallTime::now() - last_progress).toSec() > 30.0)
-      {
-        return false;
-      }
-    }
-    return true;
-  }
+  bool runUntil(double until) { return runUntilSimTime(until); }
 
   void checkFormation()
   {
