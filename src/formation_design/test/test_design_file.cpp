@@ -198,6 +198,62 @@ TEST(DesignFile, OneRobotsBlockIsReadAlone)
   expectError(text, "not in the design 'wedge3' (robots: robot1, robot2, robot3)", ReadOptions::robotOnly("robot9"));
 }
 
+/// The three-robot design with one track mode (shape wedge on arcs of curvature 0.5 1/m), its matrices shifted.
+Design withTrackMode(const Design& d)
+{
+  Design with = d;
+  ControlMode mode = static_cast<const ControlMode&>(d);
+  mode.shape = d.shapes.front().name;
+  mode.curvature = 0.5;
+  mode.A.array() += 1.0;
+  mode.F.array() -= 1.0;
+  for (auto& o : mode.observers)
+  {
+    o.L.array() *= 2.0;
+  }
+  with.track_modes = {mode};
+  return with;
+}
+
+TEST(DesignFile, TrackModesRoundTripAndARobotReadsItsBlocksOfEveryMode)
+{
+  const Design d = withTrackMode(threeRobotDesign());
+  const std::string text = writeDesign(d);
+  EXPECT_NE(text.find("track_modes:\n  - {shape: " + d.shapes.front().name + ", curvature: 0.5}"), std::string::npos);
+  EXPECT_NE(text.find("---\nmode: 1\nmodel:\n"), std::string::npos);
+  EXPECT_NE(text.find("---\nmode: 1\nrobot: robot2\n"), std::string::npos);
+  const Design back = parseDesign(text);
+  ASSERT_EQ(back.modeCount(), 2);
+  EXPECT_EQ(back.mode(1).A, d.track_modes[0].A);
+  EXPECT_EQ(back.mode(1).F, d.track_modes[0].F);
+  EXPECT_EQ(back.mode(1).observers[2].L, d.track_modes[0].observers[2].L);
+  EXPECT_EQ(back.mode(0).A, d.A);
+  EXPECT_EQ(back.modeIndex(d.shapes.front().name, 0.5), 1);
+  EXPECT_EQ(back.modeIndex(d.shapes.front().name, 0.0), 0);
+  EXPECT_EQ(back.modeIndex(d.shapes.front().name, 0.7), -1);
+  EXPECT_EQ(writeDesign(back), text);
+  // One robot: its blocks of both modes, nobody else's (robot 3's mode-1 block is corrupt and never parsed).
+  const std::string corrupt = replaced(text, "---\nmode: 1\nrobot: robot3\n", "---\nmode: 1\nrobot: robot3\nB: [[x\n");
+  const Design mine = parseDesign(corrupt, ReadOptions::robotOnly("robot2"));
+  EXPECT_TRUE(mine.mode(1).robot_block_loaded[1]);
+  EXPECT_FALSE(mine.mode(1).robot_block_loaded[2]);
+  EXPECT_EQ(mine.mode(1).observers[1].L, d.track_modes[0].observers[1].L);
+  expectError(corrupt, "malformed YAML");
+}
+
+TEST(DesignFile, TrackModeBlocksAreChecked)
+{
+  const std::string text = writeDesign(withTrackMode(threeRobotDesign()));
+  // A block of a mode the header does not list, a missing block, a twice-given block, a bad mode number.
+  expectError(replaced(text, "---\nmode: 1\nrobot: robot1\n", "---\nmode: 2\nrobot: robot1\n"),
+              "is for mode 2, but the header lists 2 (mode 0 and 1 track_modes)");
+  expectError(replaced(text, "---\nmode: 1\nrobot: robot1\n", "---\nmode: 1\nrobot: robot2\n"),
+              "'mode[1].robot': two blocks for robot 'robot2'", ReadOptions::robotOnly("robot3"));
+  expectError(replaced(text, "---\nmode: 1\nmodel:\n", "---\nmodel:\n"), "'model': two model blocks");
+  expectError(replaced(text, "curvature: 0.5}", "curvature: 0}"), "'track_modes[0].curvature': must not be 0");
+  expectError(replaced(text, "---\nmode: 1\nmodel:\n", "---\nmode: one\nmodel:\n"), "mode");
+}
+
 TEST(DesignFile, HandWrittenDocumentsInAnyOrderAreRead)
 {
   const Design d = threeRobotDesign();

@@ -415,6 +415,11 @@ std::vector<Corruption> corruptions()
       {"Inf path heading", [inf](PlatoonBroadcast* b) { b->path_heading = inf; }, "path_heading"},
       {"NaN heading change total", [nan](PlatoonBroadcast* b) { b->event_heading_change_total = nan; },
        "event_heading_change_total"},
+      // Track fields on a straight-path design.
+      {"on a track", [](PlatoonBroadcast* b) { b->on_track = true; }, "on_track is true but the design has no track"},
+      {"a track mode", [](PlatoonBroadcast* b) { b->mode = 1; }, "mode 1 is not in the design (it has 1)"},
+      {"track curvatures", [](PlatoonBroadcast* b) { b->track_curvature.assign(2, 0.0); }, "track_curvature has 2"},
+      {"NaN curvature", [nan](PlatoonBroadcast* b) { b->curvature = nan; }, "curvature"},
   };
 }
 
