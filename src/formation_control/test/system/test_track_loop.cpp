@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <set>
 
 namespace formation_control
 {
@@ -34,6 +35,34 @@ scenario:
   track: {waypoints: [[-1.5, -1.5], [1.5, -1.5], [1.5, 1.5], [-1.5, 1.5]], corner_radius: 1.5, closed: true}
 )";
 
+const char* const RECTANGLE_SPEC = R"(name: rectangle3
+robots: [robot1, robot2, robot3]
+nominal_speed: 0.25
+path_heading: 0.0
+platoon_functions: {tree: chain, alpha: 0.0, beta: 0.12}
+shapes:
+  column: [[0.8, 0.0], [0.0, 0.0], [-0.8, 0.0]]
+  wedge: [[0.6, 0.0], [-0.3, 0.6], [-0.3, -0.6]]
+controller: {method: lqr, q: 1.0, r: [20.0, 2.0]}
+observer: {method: auto}
+limits: {max_linear_speed: 0.75, max_angular_speed: 1.5}
+scenario:
+  track: {waypoints: [[-2.5, -1.5], [2.5, -1.5], [2.5, 1.5], [-2.5, 1.5]], corner_radius: 1.2, closed: true}
+)";
+
+Design designSpec(const char* spec_text)
+{
+  char dir_template[] = "/tmp/track_loop_XXXXXX";
+  const std::string dir = mkdtemp(dir_template);
+  const std::string spec = dir + "/spec.yaml";
+  const std::string design = dir + "/design.yaml";
+  std::ofstream(spec) << spec_text;
+  const std::string command = std::string(DESIGN_FORMATION_BIN) + " " + spec + " -o " + design + " > /dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
+  return formation_design::loadDesign(design);
+}
+
 Design designCircle()
 {
   char dir_template[] = "/tmp/track_loop_XXXXXX";
@@ -47,28 +76,33 @@ Design designCircle()
   return formation_design::loadDesign(design);
 }
 
+/// [s] the robots start at rest: the first seconds (speeding up to a, the observers settling) are not judged.
+constexpr double START_TRANSIENT = 10.0;
+
 struct LoopResult
 {
   double final_error = 0.0;  ///< max(|h|, |theta_bar|) over the last 10 s
+  double worst_error = 0.0;  ///< max(|h|, |theta_bar|) after START_TRANSIENT
   int mode = -1;             ///< the broadcast's mode at the end
+  std::set<int> modes;       ///< every mode the broadcast used
   double worst_observer_gap = 0.0;
 };
 
 /// Simulates the unicycles (exact integration of constant (v, omega) over dt) for `duration` [s].
-LoopResult runLoop(const Design& design, bool feed_forward, double duration)
+LoopResult runLoop(const Design& design, bool feed_forward, double duration, const std::string& shape = "wedge",
+                   std::vector<Pose2D> poses = {{0.65, -1.45, 0.15}, {-0.2, -0.95, -0.1}, {-0.35, -2.05, 0.1}})
 {
   const double dt = 0.05;
   const Track track = Track::build(*design.scenario.track);
-  PlatoonBroadcastEncoder encoder(design, initialFormationState(design, "wedge", 0.0, 0.0));
+  PlatoonBroadcastEncoder encoder(design, initialFormationState(design, shape, 0.0, 0.0));
   std::vector<ObserverController> controllers;
   std::vector<ArcLengthFollower> own(3);
   for (int i = 0; i < 3; ++i)
   {
     controllers.emplace_back(design, i);
   }
-  // Perturbed starts near the wedge's slots at the circle's bottom (s = 0 at (0, -1.5), heading 0).
-  std::vector<Pose2D> poses = {{0.65, -1.45, 0.15}, {-0.2, -0.95, -0.1}, {-0.35, -2.05, 0.1}};
-  const Matrix& offsets = design.shapeOffsets("wedge");
+  // Default: perturbed starts near the wedge's slots at the circle's bottom (s = 0 at (0, -1.5), heading 0).
+  const Matrix& offsets = design.shapeOffsets(shape);
   LoopResult result;
   for (int step = 0; step * dt < duration; ++step)
   {
@@ -86,6 +120,15 @@ LoopResult runLoop(const Design& design, bool feed_forward, double duration)
       }
     }
     result.mode = static_cast<int>(b.mode);
+    result.modes.insert(result.mode);
+    for (int j = 0; j < 3 && t > START_TRANSIENT; ++j)
+    {
+      result.worst_error = std::max(result.worst_error, std::abs(b.theta_bar[j]));
+    }
+    for (const double h : b.h)
+    {
+      result.worst_error = t > START_TRANSIENT ? std::max(result.worst_error, std::abs(h)) : 0.0;
+    }
     for (int i = 0; i < 3; ++i)
     {
       const FrenetPoint f = own[i].update(track, poses[i].x, poses[i].y);
@@ -142,6 +185,32 @@ TEST(TrackLoop, ErrorDecaysToZeroOnAConstantArc)
       "circle R = 1.5 m, wedge: error over the last 10 s %.3g (observer gap %.3g); without the lane "
       "feed-forward %.3g\n",
       exact.final_error, exact.worst_observer_gap, biased.final_error);
+}
+
+TEST(TrackLoop, AFormationInItsSlotsStaysThereOnStraightsAndArcsAlike)
+{
+  // Two laps of a rounded rectangle (R = 1.2 m) from the exact slots at the nominal speed: the broadcast switches
+  // between the straight mode and the shape's arc mode at every joint, and the error stays near zero (the ramped
+  // feed-forward at the joints is all that moves the robots off their slots).
+  const Design design = designSpec(RECTANGLE_SPEC);
+  ASSERT_EQ(design.modeCount(), 3);
+  const Track track = Track::build(*design.scenario.track);
+  const double lap_time = track.length() / design.nominal_speed;
+  for (const std::string shape : {"column", "wedge"})
+  {
+    std::vector<Pose2D> poses;
+    const Matrix& offsets = design.shapeOffsets(shape);
+    for (int i = 0; i < 3; ++i)
+    {
+      const TrackPoint slot = trackSlot(track, 0.5, offsets(i, 0), offsets(i, 1));
+      poses.push_back({slot.x, slot.y, slot.heading});
+    }
+    LoopResult run = runLoop(design, true, 2.0 * lap_time, shape, poses);
+    EXPECT_EQ(run.modes, (std::set<int>{0, design.modeIndex(shape, 1.0 / 1.2)})) << shape;
+    EXPECT_LT(run.worst_error, shape == "column" ? 0.01 : 0.03) << shape;
+    std::printf("rectangle, %s from its slots, two laps: worst formation error after 10 s %.3g\n", shape.c_str(),
+                run.worst_error);
+  }
 }
 
 }  // namespace
