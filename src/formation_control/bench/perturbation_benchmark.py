@@ -258,6 +258,8 @@ def run_test(name, path, safety, args, tag):
            os.path.join(REPO, "test", "formation.test"),
            "scenario:=" + name, "spec:=" + path, "mode:=" + args.mode,
            "rate_factor:=%g" % args.rate_factor, "safety:=%s" % ("true" if safety else "false")]
+    if args.tolerance:
+        cmd.append("tolerance:=%g" % args.tolerance)
     if args.design_dir:
         cmd.append("design:=" + os.path.join(args.design_dir, name + ".yaml"))
     env = dict(os.environ, ROS_LOG_DIR=os.path.join(run_dir, "log"))
@@ -367,6 +369,8 @@ def main():
     parser.add_argument("--gap", type=float, default=0.05,
                         help="[m] a perturbed start's least surface gap to walls and other robots (0.05: centres "
                              "0.41 m apart, formation.test's min_distance)")
+    parser.add_argument("--tolerance", type=float, default=0.0,
+                        help="[m, rad] formation.test's tolerance; 0: the test's default (0.05)")
     parser.add_argument("--rate-factor", type=float, default=10.0)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", default="/tmp/formation_perturbation")
