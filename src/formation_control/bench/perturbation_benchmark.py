@@ -40,6 +40,7 @@ OLD_SCENARIOS = ["line2", "switch3", "turn5", "wedge3"]
 # Compared with and without the safety layer besides the scenarios with a world (test/fixtures' crossing line).
 SAFETY_COMPARED = ["cross3"]
 ROBOT_RADIUS = 0.18  # m, formation_design::AMIGOBOT_RADIUS (the simulator's collision disc)
+MIN_DISTANCE = 0.41  # m, formation.test's min_distance (centres closer fail the test)
 
 
 def room_scenarios():
@@ -302,6 +303,7 @@ def stats(results):
     rows = [("success (test passed)", "%d / %d = %.0f %%" % (passed, runs, 100.0 * passed / runs if runs else 0.0)),
             ("runs with collisions", "%d" % sum(c > 0 for c in collisions)),
             ("collisions (total)", "%d" % sum(collisions)),
+            ("runs with centres <= %.2f m" % MIN_DISTANCE, "%d" % sum(d <= MIN_DISTANCE for d in distances)),
             ("min centre distance [m] min / mean",
              "%.3f / %.3f" % (min(distances), sum(distances) / len(distances)) if distances else "-")]
     events = sorted({e["k"] for rep in reports for e in rep["events"]})
