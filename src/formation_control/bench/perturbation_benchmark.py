@@ -29,6 +29,7 @@ import signal
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ElementTree
 
 import yaml
 
@@ -236,6 +237,27 @@ def checker_report(stdout, log_dir):
 
 # ---- running ----
 
+def test_verdict(results_dir, stdout):
+    """(passed, reason) of the test node: rostest --text exits 0 whatever the test did ("overall test result is not
+    accurate when --text is enabled"), so the verdict is the node's gtest XML, else its console summary."""
+    for path in sorted(glob.glob(os.path.join(results_dir, "**", "rosunit-*.xml"), recursive=True)):
+        try:
+            root = ElementTree.parse(path).getroot()
+        except (OSError, ElementTree.ParseError):
+            continue
+        tests = int(root.get("tests", "0"))
+        bad = int(root.get("failures", "0")) + int(root.get("errors", "0"))
+        reasons = [" ".join((f.get("message") or f.text or "").split("\n")[1:2]).strip()
+                   for f in root.iter() if f.tag in ("failure", "error")]
+        return tests > 0 and bad == 0, "; ".join(r for r in reasons if r)
+    text = ANSI.sub("", stdout)
+    if re.search(r"\[  FAILED  \]", text):
+        return False, "gtest failed (no XML)"
+    if re.search(r"\[  PASSED  \] [1-9]", text):
+        return True, ""
+    return False, "no test result"
+
+
 def stop(proc):
     """Ends a rostest (its own process group: roslaunch, master and nodes) and returns its output."""
     os.killpg(proc.pid, signal.SIGINT)
@@ -279,8 +301,12 @@ def run_test(name, path, safety, args, tag):
     with open(os.path.join(run_dir, "rostest.log"), "w") as f:
         f.write(" ".join(cmd) + "\n" + stdout)
     report, source = checker_report(stdout, os.path.join(run_dir, "log"))
+    passed, reason = test_verdict(os.path.join(run_dir, "test_results"), stdout)
+    if returncode != 0:
+        passed, reason = False, reason or ("rostest exit code %s" % returncode)
     found = re.findall(r"(min centre distance.*|max error after settle_time [^ ]+)", ANSI.sub("", stdout))
-    return {"scenario": name, "run": int(tag), "safety": safety, "ok": returncode == 0, "returncode": returncode,
+    return {"scenario": name, "run": int(tag), "safety": safety, "ok": passed, "reason": reason,
+            "returncode": returncode,
             "wall": time.time() - start, "spec": path, "report": report, "report_from": source,
             "detail": " | ".join(m.strip() for m in found)}
 
@@ -411,11 +437,12 @@ def main():
                     rep = result["report"] or {}
                     conv = " ".join("%.1f" % e["converged_after"] for e in rep.get("events", []))
                     interv = " ".join("%.1f" % v for v in rep.get("intervention", {}).values() if v is not None)
-                    print("%-8s run %2d%s: %s  %s%s%s" %
+                    print("%-8s run %2d%s: %s  %s%s%s%s" %
                           (name, run, "" if len(settings) == 1 else (" safety" if safety else " unsafe"),
                            "ok  " if result["ok"] else "FAIL", result["detail"][:200],
                            ("  | converged after [s] " + conv) if conv else "",
-                           ("  | intervention [s] " + interv) if interv else ""), flush=True)
+                           ("  | intervention [s] " + interv) if interv else "",
+                           ("  | " + result["reason"][:160]) if result["reason"] else ""), flush=True)
             if any(redrawn.values()):
                 print("%-8s redrawn starts: %s" % (name, ", ".join("%s %d" % kv for kv in sorted(redrawn.items()))),
                       flush=True)
