@@ -181,6 +181,8 @@ SAFETY_ROBOT = re.compile(r"(\S+) (?:\(no layer\)|" + NUMBER + r" s)")
 EVENT = re.compile(r"event (\d+) at t = " + NUMBER + r" s, shape '([^']*)': below tolerance " + NUMBER +
                    r" s after the event, max error after settle_time " + NUMBER + r" \((\d+) samples\)")
 DISTANCE = re.compile(r"min centre distance " + NUMBER + r" m, collisions (\d+)")
+SPURIOUS = re.compile(r"controller stops without a disturbance \(loop did not keep up\): (\d+)")
+WALL = re.compile(r"closest approach to a wall or box " + NUMBER + r" m")
 EXPECTING = re.compile(r"expecting a collision: collisions (\d+), min centre distance " + NUMBER)
 
 
@@ -194,7 +196,14 @@ def parse_checker(text):
         return None
     text = text[header.start():]
     report = {"tolerance": float(header.group(3)), "settle_time": float(header.group(4)), "events": [],
-              "intervention": {}, "collisions": None, "min_distance": None}
+              "intervention": {}, "collisions": None, "min_distance": None, "spurious_stops": None,
+              "wall_distance": None}
+    m = SPURIOUS.search(text)
+    if m:
+        report["spurious_stops"] = int(m.group(1))
+    m = WALL.search(text)
+    if m:
+        report["wall_distance"] = float(m.group(1))
     m = SAFETY.search(text)
     if m:
         for robot in SAFETY_ROBOT.finditer(m.group(1)):
@@ -332,6 +341,9 @@ def stats(results):
             ("runs with centres <= %.2f m" % MIN_DISTANCE, "%d" % sum(d <= MIN_DISTANCE for d in distances)),
             ("min centre distance [m] min / mean",
              "%.3f / %.3f" % (min(distances), sum(distances) / len(distances)) if distances else "-")]
+    walls = [rep.get("wall_distance") for rep in reports if rep.get("wall_distance") is not None]
+    if walls:
+        rows.append(("closest wall approach [m] min (tracked to 0.2)", "%.3f" % min(walls)))
     events = sorted({e["k"] for rep in reports for e in rep["events"]})
     for k in events:
         window = [e for rep in reports for e in rep["events"] if e["k"] == k]
@@ -345,6 +357,9 @@ def stats(results):
     for robot in robots:
         rows.append(("intervention %s [s] mean / max" % robot,
                      fmt([rep["intervention"].get(robot) for rep in reports], 2)))
+    stopped = [r for r in results if r["report"] and r["report"].get("spurious_stops")]
+    rows.append(("runs with spurious stops (loop behind) / failed",
+                 "%d / %d" % (len(stopped), sum(not r["ok"] for r in stopped))))
     rows.append(("runs without the checker's report", "%d" % (runs - len(reports))))
     rows.append(("wall time [s] per run mean / max", fmt([r["wall"] for r in results])))
     return rows
@@ -376,10 +391,10 @@ def print_summary(all_results, args):
             labels += [label for label, _ in rows if label not in labels]
         runs = max(len(v) for v in settings.values())
         print("\n%s (%d perturbed starts)%s" % (name, runs, "" if len(columns) > 1 else ", safety layer on only"))
-        print("  %-48s" % "" + "".join("%-22s" % ("safety:=true" if s else "safety:=false") for s, _ in columns))
+        print("  %-50s" % "" + "".join("%-22s" % ("safety:=true" if s else "safety:=false") for s, _ in columns))
         for label in labels:
             cells = [dict(rows).get(label, "-") for _, rows in columns]
-            print("  %-48s" % label + "".join("%-22s" % c for c in cells))
+            print("  %-50s" % label + "".join("%-22s" % c for c in cells))
 
 
 def main():
@@ -410,7 +425,18 @@ def main():
     args = parser.parse_args()
     if args.report:
         with open(args.report) as f:
-            print_summary([json.loads(line) for line in f if line.strip()], args)
+            results = [json.loads(line) for line in f if line.strip()]
+        for r in results:  # the checker's report again from the run's kept output (the parser may be newer)
+            run_dir = os.path.join(os.path.dirname(os.path.abspath(args.report)), "runs", "%s_%02d_%s" % (
+                r["scenario"], r["run"], "safe" if r["safety"] else "unsafe"))
+            log = os.path.join(run_dir, "rostest.log")
+            if os.path.exists(log):
+                with open(log, errors="replace") as f:
+                    stdout = f.read()
+                r["report"] = checker_report(stdout, os.path.join(run_dir, "log"))[0]
+                r["ok"], r["reason"] = test_verdict(os.path.join(run_dir, "test_results"), stdout)
+                r["ok"] = r["ok"] and r.get("returncode") == 0
+        print_summary(results, args)
         return 0
     os.makedirs(args.out, exist_ok=True)
     results_file = os.path.join(args.out, "results.jsonl")
