@@ -341,7 +341,7 @@ def stats(results):
             ("runs with centres <= %.2f m" % MIN_DISTANCE, "%d" % sum(d <= MIN_DISTANCE for d in distances)),
             ("min centre distance [m] min / mean",
              "%.3f / %.3f" % (min(distances), sum(distances) / len(distances)) if distances else "-")]
-    walls = [rep.get("wall_distance") for rep in reports if rep.get("wall_distance") is not None]
+    walls = [rep.get("wall_distance") for rep in reports if rep.get("wall_distance") not in (None, math.inf)]
     if walls:
         rows.append(("closest wall approach [m] min (tracked to 0.2)", "%.3f" % min(walls)))
     events = sorted({e["k"] for rep in reports for e in rep["events"]})
