@@ -10,7 +10,7 @@ nominal_speed: 0.25
 path_heading: 0.0
 platoon_functions: {tree: chain, alpha: 0.0, beta: 0.12}
 shapes:
-  column: [[0.8, 0.0], [0.0, 0.0], [-0.8, 0.0]]
+  column: [[1.0, 0.0], [0.0, 0.0], [-1.0, 0.0]]
   wedge:  [[0.6, 0.0], [-0.3, 0.6], [-0.3, -0.6]]
 controller: {method: lqr, q: 1.0, r: [20.0, 2.0]}
 observer: {method: auto}

@@ -68,7 +68,7 @@ struct SafetyConfig
   double rear_heading = 100.0 * M_PI / 180.0;  ///< [rad] transducers with |heading| above this guard reversing
   /// [m/s] an echo ahead that closes faster than the robot's own motion explains by more than this is a moving
   /// obstacle (another robot): the gap is shared, the robot stops within half of it (the other brakes too).
-  double approach_threshold = 0.1;
+  double approach_threshold = 0.2;
   std::array<SonarMount, AMIGOBOT_SONAR_COUNT> mounts = formation_design::amigobotSonarMounts();
 
   /// "" when usable, else every problem, one a line, each naming the field, its value and the rule.
