@@ -102,7 +102,7 @@ public:
   int mode() const { return mode_; }
 
   const Vector& observerState() const { return z_; }
-  int order() const { return gains_.order; }
+  int order() const { return active().gains.order; }
   int measurementCount() const { return measurement_count_; }
   const std::string& robot() const { return robot_; }
 
@@ -119,9 +119,9 @@ private:
     Matrix LB;            ///< L_i B_i, p x 2
     Matrix init_map;      ///< L_i pinv(C_i), p x r
     Matrix estimate_map;  ///< pinv([L_i; C_i]), n x (p + r): S from (z, y)
-    Matrix C;
   };
   void activate(int mode);
+  const ModeObserver& active() const { return modes_[static_cast<size_t>(mode_)]; }
 
   std::string robot_;
   int robot_count_;
@@ -129,9 +129,6 @@ private:
   VelocityCommand nominal_;
   std::vector<ModeObserver> modes_;
   int mode_ = 0;
-  ObserverGains gains_;
-  Matrix LB_;        ///< L_i B_i, p x 2
-  Matrix init_map_;  ///< L_i pinv(C_i), p x r
   VelocityLimiter limiter_;
   ZohDiscretisation zoh_;
   Vector z_;
@@ -155,7 +152,6 @@ public:
 
 private:
   std::vector<Matrix> mode_feedbacks_;  ///< F of every mode
-  Matrix F_;
   int mode_ = 0;
   std::vector<VelocityCommand> nominals_;
   std::vector<VelocityLimiter> limiters_;

@@ -67,9 +67,9 @@ double laneCurvature(const formation_design::Track& track, const Limits& limits,
                      double lane)
 {
   double largest_step = 0.0;  // [1/m], the largest curvature change at a joint
-  for (const double kappa : track.curvatures())
+  for (const formation_design::TrackPiece& piece : track.pieces())
   {
-    largest_step = std::max(largest_step, std::abs(kappa));
+    largest_step = std::max(largest_step, std::abs(piece.curvature));
   }
   // Time to change speed by a kappa q and turn rate by a kappa at the acceleration limits; the ramp covers it.
   const double ramp_time = std::max(nominal_speed * largest_step * std::abs(lane) / limits.max_linear_acceleration,
@@ -104,13 +104,13 @@ ObserverController::ObserverController(const Design& design, int robot_index)
     }
     ModeObserver o;
     o.gains = design_mode.observers[robot_index];
-    o.C = design_mode.C[robot_index];
+    const Matrix& c = design_mode.C[robot_index];
     const int p = o.gains.order;
     o.LB = o.gains.L * design_mode.B[robot_index];
-    o.init_map = p > 0 ? Matrix(o.gains.L * o.C.completeOrthogonalDecomposition().pseudoInverse()) :
-                         Matrix(0, measurement_count_);
-    Matrix stacked(p + o.C.rows(), o.C.cols());
-    stacked << o.gains.L, o.C;
+    o.init_map =
+        p > 0 ? Matrix(o.gains.L * c.completeOrthogonalDecomposition().pseudoInverse()) : Matrix(0, measurement_count_);
+    Matrix stacked(p + c.rows(), c.cols());
+    stacked << o.gains.L, c;
     o.estimate_map = stacked.completeOrthogonalDecomposition().pseudoInverse();
     modes_.push_back(o);
   }
@@ -121,13 +121,10 @@ ObserverController::ObserverController(const Design& design, int robot_index)
 void ObserverController::activate(int mode)
 {
   mode_ = mode;
-  const ModeObserver& o = modes_[static_cast<size_t>(mode)];
-  gains_ = o.gains;
-  LB_ = o.LB;
-  init_map_ = o.init_map;
+  const int p = active().gains.order;
   zoh_ = ZohDiscretisation();
-  z_ = Vector::Zero(gains_.order);
-  forcing_ = Vector::Zero(gains_.order);
+  z_ = Vector::Zero(p);
+  forcing_ = Vector::Zero(p);
 }
 
 void ObserverController::setMode(int mode, const Vector& y)
@@ -147,7 +144,7 @@ void ObserverController::setMode(int mode, const Vector& y)
   activate(mode);
   if (initialized_)
   {
-    z_.noalias() = gains_.L * s_estimate;
+    z_.noalias() = active().gains.L * s_estimate;
   }
 }
 
@@ -160,27 +157,28 @@ ControllerStep ObserverController::step(const Vector& y, double dt)
 {
   if (!initialized_)
   {
-    z_.noalias() = init_map_ * y;
+    z_.noalias() = active().init_map * y;
     initialized_ = true;
   }
   ControllerStep result;
-  Eigen::Vector2d u = gains_.W * y;
-  if (gains_.order > 0)
+  const ModeObserver& o = active();
+  Eigen::Vector2d u = o.gains.W * y;
+  if (o.gains.order > 0)
   {
-    u.noalias() += gains_.K * z_;
+    u.noalias() += o.gains.K * z_;
   }
   result.demand.linear = nominal_.linear + u(0);
   result.demand.angular = nominal_.angular + u(1);
   result.applied = limiter_.limit(result.demand, dt, &result.saturated);
-  if (gains_.order > 0)
+  if (o.gains.order > 0)
   {
     if (std::abs(zoh_.dt - dt) > 1e-9 * dt)
     {
-      zoh_.compute(gains_.E, dt);
+      zoh_.compute(o.gains.E, dt);
     }
     const Eigen::Vector2d u_applied(result.applied.linear - nominal_.linear, result.applied.angular - nominal_.angular);
-    forcing_.noalias() = LB_ * u_applied;
-    forcing_.noalias() += gains_.G * y;
+    forcing_.noalias() = o.LB * u_applied;
+    forcing_.noalias() += o.gains.G * y;
     z_ = zoh_.Ad * z_ + zoh_.Gamma * forcing_;
   }
   return result;
@@ -188,23 +186,23 @@ ControllerStep ObserverController::step(const Vector& y, double dt)
 
 void ObserverController::applyEventJump(const Vector& h_jump, double heading_change)
 {
-  if (!initialized_ || gains_.order == 0)
+  if (!initialized_ || order() == 0)
   {
     return;
   }
   Vector s_jump(robot_count_ + h_jump.size());
   s_jump.head(robot_count_).setConstant(wrapAngle(-heading_change));
   s_jump.tail(h_jump.size()) = h_jump;
-  z_.noalias() += gains_.L * s_jump;
+  z_.noalias() += active().gains.L * s_jump;
 }
 
 void ObserverController::applyStateJump(const Vector& s_jump)
 {
-  if (!initialized_ || gains_.order == 0)
+  if (!initialized_ || order() == 0)
   {
     return;
   }
-  z_.noalias() += gains_.L * s_jump;
+  z_.noalias() += active().gains.L * s_jump;
 }
 
 void ObserverController::correctApplied(const VelocityCommand& applied)
@@ -214,17 +212,16 @@ void ObserverController::correctApplied(const VelocityCommand& applied)
     return;
   }
   const VelocityCommand& integrated = limiter_.last();
-  if (gains_.order > 0 && zoh_.dt > 0.0)
+  if (order() > 0 && zoh_.dt > 0.0)
   {
     const Eigen::Vector2d du(applied.linear - integrated.linear, applied.angular - integrated.angular);
-    z_.noalias() += zoh_.Gamma * (LB_ * du);
+    z_.noalias() += zoh_.Gamma * (active().LB * du);
   }
   limiter_.reset(applied);
 }
 
 CentralizedController::CentralizedController(const Design& design)
-  : F_(design.F)
-  , nominals_(design.robotCount(), VelocityCommand{design.nominal_speed, 0.0})
+  : nominals_(design.robotCount(), VelocityCommand{design.nominal_speed, 0.0})
   , limiters_(design.robotCount(), VelocityLimiter(design.limits))
 {
   for (int m = 0; m < design.modeCount(); ++m)
@@ -240,12 +237,11 @@ void CentralizedController::setMode(int mode)
     throw std::out_of_range("CentralizedController: no control mode " + std::to_string(mode));
   }
   mode_ = mode;
-  F_ = mode_feedbacks_[static_cast<size_t>(mode)];
 }
 
 std::vector<ControllerStep> CentralizedController::step(const Vector& s, double dt)
 {
-  const Vector u = F_ * s;
+  const Vector u = mode_feedbacks_[static_cast<size_t>(mode_)] * s;
   std::vector<ControllerStep> result(limiters_.size());
   for (std::size_t i = 0; i < limiters_.size(); ++i)
   {
