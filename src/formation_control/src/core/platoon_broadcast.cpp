@@ -244,7 +244,8 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
   }
   // Several commands in one period are one event.
   state_.event_id = start.event_id + (applied > 0 ? 1 : 0);
-  const PlatoonEvaluation now = evaluateFormation(design_, &state_, poses);
+  // Without an event the formation state is unchanged: the same poses give the same evaluation.
+  const PlatoonEvaluation now = applied > 0 ? evaluateFormation(design_, &state_, poses) : before;
 
   PlatoonBroadcast msg = last_;
   if (!any_broadcast_)
