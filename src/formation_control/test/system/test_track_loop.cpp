@@ -63,21 +63,23 @@ Design designSpec(const char* spec_text)
   return formation_design::loadDesign(design);
 }
 
-Design designCircle()
-{
-  char dir_template[] = "/tmp/track_loop_XXXXXX";
-  const std::string dir = mkdtemp(dir_template);
-  const std::string spec = dir + "/circle3.yaml";
-  const std::string design = dir + "/circle3.design.yaml";
-  std::ofstream(spec) << CIRCLE_SPEC;
-  const std::string command = std::string(DESIGN_FORMATION_BIN) + " " + spec + " -o " + design + " > /dev/null 2>&1";
-  const int status = std::system(command.c_str());
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
-  return formation_design::loadDesign(design);
-}
-
 /// [s] the robots start at rest: the first seconds (speeding up to a, the observers settling) are not judged.
 constexpr double START_TRANSIENT = 10.0;
+
+/// max(|h|, |theta_bar|) of a broadcast: the formation error the system tests judge.
+double formationError(const PlatoonBroadcast& b)
+{
+  double error = 0.0;
+  for (const double theta : b.theta_bar)
+  {
+    error = std::max(error, std::abs(theta));
+  }
+  for (const double h : b.h)
+  {
+    error = std::max(error, std::abs(h));
+  }
+  return error;
+}
 
 struct LoopResult
 {
@@ -108,27 +110,17 @@ LoopResult runLoop(const Design& design, bool feed_forward, double duration, con
   {
     const PlatoonBroadcast b = encoder.encode(step * dt, poses, nullptr);
     const double t = step * dt;
+    const double error = formationError(b);
     if (t > duration - 10.0)
     {
-      for (int j = 0; j < 3; ++j)
-      {
-        result.final_error = std::max(result.final_error, std::abs(b.theta_bar[j]));
-      }
-      for (const double h : b.h)
-      {
-        result.final_error = std::max(result.final_error, std::abs(h));
-      }
+      result.final_error = std::max(result.final_error, error);
+    }
+    if (t > START_TRANSIENT)
+    {
+      result.worst_error = std::max(result.worst_error, error);
     }
     result.mode = static_cast<int>(b.mode);
     result.modes.insert(result.mode);
-    for (int j = 0; j < 3 && t > START_TRANSIENT; ++j)
-    {
-      result.worst_error = std::max(result.worst_error, std::abs(b.theta_bar[j]));
-    }
-    for (const double h : b.h)
-    {
-      result.worst_error = t > START_TRANSIENT ? std::max(result.worst_error, std::abs(h)) : 0.0;
-    }
     for (int i = 0; i < 3; ++i)
     {
       const FrenetPoint f = own[i].update(track, poses[i].x, poses[i].y);
@@ -168,7 +160,7 @@ LoopResult runLoop(const Design& design, bool feed_forward, double duration, con
 
 TEST(TrackLoop, ErrorDecaysToZeroOnAConstantArc)
 {
-  const Design design = designCircle();
+  const Design design = designSpec(CIRCLE_SPEC);
   ASSERT_TRUE(design.scenario.track.has_value());
   ASSERT_EQ(design.modeCount(), 2);  // straight (unused on a circle) and (wedge, 1/1.5)
   EXPECT_NEAR(design.track_modes[0].curvature, 1.0 / 1.5, 1e-12);
