@@ -151,7 +151,6 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
         laneNominal(nominal_speed_, laneCurvature(*track_, limits_, nominal_speed_, own.s, lane), lane));
   }
   const Vector y = observerMeasurement(broadcast, robot_index_, wrapAngle(theta - path_heading));
-  controller_->setMode(static_cast<int>(broadcast.mode), y);
   if (decision.initialise)
   {
     controller_->reset();
@@ -168,6 +167,9 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
                                              << decision.new_events << " events: their jumps applied");
     }
   }
+  // After the jumps: z then matches this broadcast's S under the old gains, from which the new mode's z is mapped
+  // (a shape change on an arc is an event and a mode switch at once).
+  controller_->setMode(static_cast<int>(broadcast.mode), y);
   last_event_id_ = msg->event_id;
   running_ = true;
   status_ = "running";
