@@ -1,14 +1,14 @@
-<!-- The formation on real AmigoBots: one amigobot_driver per robot and each robot's observer controller on its own
-     machine (robotN_address; the default runs everything here), the broadcaster reading poses from tf (odometry,
-     as in the paper's experiment) and the sequencer. Written for the two-robot specs (line2, the paper's
-     experiment); for N robots add one include per robot.
+<!-- Two real AmigoBots by hand: central_formation.launch here, and each robot's driver and observer controller
+     (robot_formation.launch) on its own machine (robotN_address; the default runs everything here), poses from tf
+     (odometry, as in the paper's experiment). Written for the two-robot specs (line2, the paper's experiment). For
+     any N, use a fleet file: rosrun formation_control fleet_launch FLEET.yaml SPEC (docs/deployment.md).
        roslaunch launch/hw_formation.launch scenario:=line2 robot1_port:=/dev/ttyUSB0 robot2_port:=192.168.1.12:8101 -->
 <launch>
   <arg name="scenario" default="line2"/>
   <arg name="spec" default="$(dirname)/../scenarios/$(arg scenario).yaml"/>
   <arg name="design" default="" doc="design file; empty: design_formation designs the spec at launch"/>
   <arg name="mode" default="decentralized" doc="decentralized | centralized (the centralised baseline runs here)"/>
-  <arg name="pose_source" default="tf"/>
+  <arg name="pose_source" default="tf" doc="tf | pose_topic | odometry_topic (central_formation.launch)"/>
   <arg name="rate" default="20.0"/>
   <arg name="timeout" default="0.3"/>
   <arg name="robot1" default="robot1"/>
@@ -24,34 +24,25 @@
        controllers drive cmd_vel directly"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/formation_hw_$(arg scenario).bag"/>
-  <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
 
-  <param name="/use_sim_time" value="false"/>
   <machine name="localhost" address="localhost" default="true"/>
   <machine name="$(arg robot1)_host" address="$(arg robot1_address)" env-loader="$(arg env_loader)" default="never"
            unless="$(eval robot1_address == 'localhost')"/>
   <machine name="$(arg robot2)_host" address="$(arg robot2_address)" env-loader="$(arg env_loader)" default="never"
            unless="$(eval robot2_address == 'localhost')"/>
 
-  <param if="$(eval design == '')" name="/formation/design_yaml"
-         command="rosrun observer_design design_formation $(arg spec) -o -"/>
-  <param unless="$(eval design == '')" name="/formation/design_yaml" textfile="$(arg design)"/>
-  <rosparam command="load" file="$(arg spec)" ns="/formation/spec"/>
-
-  <node pkg="formation_control" type="platoon_broadcaster" name="platoon_broadcaster" output="screen" required="true">
-    <param name="rate" value="$(arg rate)"/>
-    <param name="timeout" value="$(arg timeout)"/>
-    <param name="pose_source" value="$(arg pose_source)"/>
-  </node>
-  <node pkg="formation_control" type="formation_sequencer" name="formation_sequencer" output="screen"
-        required="true"/>
-  <node if="$(eval mode == 'centralized')" pkg="formation_control" type="centralized_controller"
-        name="centralized_controller" output="screen" required="true">
-    <param name="rate" value="$(arg rate)"/>
-    <param name="timeout" value="$(arg timeout)"/>
-    <param if="$(arg safety)" name="command_topic" value="safety_demand"/>
-    <param if="$(arg safety)" name="applied_topic" value="safety_applied"/>
-  </node>
+  <include file="$(dirname)/central_formation.launch">
+    <arg name="spec" value="$(arg spec)"/>
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="design" value="$(arg design)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="pose_source" value="$(arg pose_source)"/>
+    <arg name="rate" value="$(arg rate)"/>
+    <arg name="timeout" value="$(arg timeout)"/>
+    <arg name="safety" value="$(arg safety)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
 
   <include file="$(dirname)/robot_formation.launch">
     <arg name="robot" value="$(arg robot1)"/>
@@ -74,6 +65,4 @@
     <arg name="safety" value="$(arg safety)"/>
   </include>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(odom|cmd_vel|observer_state|battery|safety_demand|safety_intervention_time)'"/>
 </launch>

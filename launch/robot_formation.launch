@@ -6,7 +6,9 @@
 <launch>
   <arg name="robot"/>
   <arg name="port" doc="serial device, or host:port for TCP"/>
-  <arg name="initial_pose" doc="[x, y, theta] in map: the static map -> odom transform"/>
+  <arg name="initial_pose" default="[0.0, 0.0, 0.0]" doc="[x, y, theta] in map: the static map -> odom transform"/>
+  <arg name="publish_map_transform" default="true" doc="false: a localiser publishes map -> odom (initial pose unused)"/>
+  <arg name="subtype" default="" doc="force amigo | amigo-sh; empty: what the robot reports"/>
   <arg name="machine" default="localhost"/>
   <arg name="controller" default="true" doc="false: the centralised baseline drives this robot"/>
   <arg name="rate" default="20.0"/>
@@ -17,6 +19,8 @@
           output="screen" required="true">
       <rosparam command="load" file="$(find amigobot_driver)/config/amigobot_driver.yaml"/>
       <param name="port" value="$(arg port)"/>
+      <param name="subtype" value="$(arg subtype)"/>
+      <param name="publish_map_transform" value="$(arg publish_map_transform)"/>
       <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
     </node>
     <node if="$(eval controller and not safety)" machine="$(arg machine)" pkg="formation_control" type="observer_controller" name="observer_controller"

@@ -72,7 +72,13 @@ shellcheck -x "${shells[@]}" >"$log" 2>&1
 status=$?
 report shellcheck "shellcheck clean (${#shells[@]} scripts)" head -60
 
-mapfile -t pythons < <(git ls-files -co --exclude-standard '*.py' | sort -u)
+# Python files, and executables without the extension whose first line names python (rosrun's scripts).
+mapfile -t pythons < <({
+  git ls-files -co --exclude-standard '*.py'
+  git ls-files -co --exclude-standard -- ':!:*.*' | while read -r file; do
+    if [ -f "$file" ] && head -n 1 "$file" | grep -q '^#!.*python'; then echo "$file"; fi
+  done
+} | sort -u)
 /usr/bin/python3 -m flake8 "${pythons[@]}" >"$log" 2>&1
 status=$?
 report flake8 "flake8 clean (${#pythons[@]} files)" head -60

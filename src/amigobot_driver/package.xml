@@ -22,6 +22,7 @@
   <depend>diagnostic_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
+  <exec_depend>rospy</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
 

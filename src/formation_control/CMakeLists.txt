@@ -89,7 +89,7 @@ install(TARGETS bench_design_load bench_step_cost centralized_controller ${PROJE
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES bench/latency.launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bench)
-catkin_install_python(PROGRAMS bench/measure_rtf.py bench/perturbation_benchmark.py
+catkin_install_python(PROGRAMS bench/measure_rtf.py bench/perturbation_benchmark.py scripts/fleet_launch
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -186,6 +186,18 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_kill.test DEPENDENCIES formation_checker)
+    # fleet_launch's checks and the launch file it writes (roslaunch loads it; no robots).
+    catkin_run_tests_target("python" "test_fleet_launch" "rosunit-test_fleet_launch.xml"
+      COMMAND "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/unit/test_fleet_launch.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_fleet_launch.xml"
+      DEPENDENCIES design_formation)
+    # The stand-in fleet (test/fleet): `fleet_launch` with four amigobot_driver emulators over TCP, wall clock,
+    # poses from a motion-capture stand-in or from the drivers' odometry through tf; then Ctrl-C.
+    if(EXISTS "${PROJECT_SOURCE_DIR}/../amigobot_driver/package.xml")
+      add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=pose_topic DEPENDENCIES formation_checker)
+      add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=tf DEPENDENCIES formation_checker)
+      add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=pose_topic mode:=centralized
+                  DEPENDENCIES formation_checker)
+    endif()
   else()
     message(STATUS "${PROJECT_NAME}: system rostests skipped (need amigobot_sim and observer_design's design_formation)")
   endif()

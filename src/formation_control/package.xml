@@ -39,6 +39,7 @@
   <test_depend>rosunit</test_depend>
   <test_depend>amigobot_sim</test_depend>
   <test_depend>observer_design</test_depend>
+  <test_depend>amigobot_driver</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

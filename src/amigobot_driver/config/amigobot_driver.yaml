@@ -5,6 +5,7 @@ switch_baud: 0            # after CONFIG, HOSTBAUD-switch a serial link to this 
 cmd_vel_timeout: 0.5      # s; no cmd_vel for this long stops the robot (must be > 0)
 use_vel2: false           # drive with VEL2 (wheel speeds, 20 mm/s steps) instead of VEL + RVEL
 initial_pose: [0.0, 0.0, 0.0]  # [x m, y m, theta rad] of the robot in map: static map -> <robot>/odom
+publish_map_transform: true    # false: a localiser publishes map -> <robot>/odom (initial_pose unused)
 map_frame: map
 # robot: robot1           # frame prefix; default = the node's namespace without the leading slash
 subtype: ""               # force amigo / amigo-sh conversion factors; "" = use the robot's SYNC2 report

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "amigobot_driver/session.h"
@@ -14,6 +15,17 @@ using namespace protocol;
 std::vector<WallSegment> squareRoom(double h)
 {
   return {{-h, -h, h, -h}, {h, -h, h, h}, {h, h, -h, h}, {-h, h, -h, -h}};
+}
+
+std::string formatStateReport(const std::string& name, double wall_time_s, const EmulatorState& state)
+{
+  constexpr double DEG = 3.14159265358979323846 / 180.0;
+  char line[256];
+  std::snprintf(line, sizeof(line), "amigobot_emulator_state 1 %s %.6f %.6f %.6f %.6f %.4f %.4f %d %d", name.c_str(),
+                wall_time_s, state.true_pose.x, state.true_pose.y, state.true_pose.theta, state.v_mm_s / 1000.0,
+                state.w_deg_s * DEG, state.motors_enabled ? 1 : 0,
+                state.session == EmulatorState::OPEN && state.link_up ? 1 : 0);
+  return line;
 }
 
 RobotEmulator::RobotEmulator(EmulatorOptions options) : options_(std::move(options))

@@ -1,7 +1,14 @@
 // amigobot_emulator: an emulated AmigoBot on a pseudo-terminal or a TCP port (see --help).
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <string>
 #include <thread>
@@ -28,6 +35,9 @@ void usage()
                "  --raw-offset X,Y    initial firmware position counters in mm (e.g. near the 15-bit wrap)\n"
                "  --sip-cycle S       SIP period in s (default 0.1)\n"
                "  --watchdog S        firmware watchdog in s (default 2)\n"
+               "  --report-state H:P  send the true state as a UDP datagram to IPv4 address H, port P every SIP\n"
+               "                      cycle (format: docs/deployment.md; for stand-in fleets and their tests)\n"
+               "Arguments of the form name:=value (roslaunch's __name, __log) are ignored.\n"
                "faults:\n"
                "  --never-answer      read everything, answer nothing\n"
                "  --start-open        behave as if an earlier client left the robot open\n"
@@ -62,6 +72,56 @@ bool parseNumbers(const std::string& text, double* values, int count)
   }
   return pos == text.size();
 }
+// The true-state report's socket: an unconnected UDP socket and its destination.
+struct StateReporter
+{
+  int socket_fd = -1;
+  sockaddr_in destination{};
+
+  bool open(const std::string& host_port)
+  {
+    const size_t colon = host_port.rfind(':');
+    if (colon == std::string::npos)
+    {
+      return false;
+    }
+    const std::string host = host_port.substr(0, colon);
+    char* end = nullptr;
+    const long port = std::strtol(host_port.c_str() + colon + 1, &end, 10);
+    if (*end != '\0' || port <= 0 || port > 65535)
+    {
+      return false;
+    }
+    destination.sin_family = AF_INET;
+    destination.sin_port = htons(static_cast<uint16_t>(port));
+    if (inet_pton(AF_INET, host.c_str(), &destination.sin_addr) != 1)
+    {
+      return false;
+    }
+    socket_fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    return socket_fd >= 0;
+  }
+
+  void send(const std::string& line) const
+  {
+    // Best effort, like the motion-capture stream it stands in for: a lost datagram is not an error.
+    (void)::sendto(socket_fd, line.data(), line.size(), MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&destination),
+                   sizeof(destination));
+  }
+
+  ~StateReporter()
+  {
+    if (socket_fd >= 0)
+    {
+      ::close(socket_fd);
+    }
+  }
+};
+
+double wallSeconds()
+{
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -69,11 +129,16 @@ int main(int argc, char** argv)
   using amigobot_driver::EmulatorOptions;
   EmulatorOptions options;
   std::string pty_path;
+  std::string report_state;
   int tcp_port = -1;
   bool quiet = false;
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];
+    if (arg.find(":=") != std::string::npos)
+    {
+      continue;  // started by roslaunch as a node
+    }
     auto value = [&](double* out, int count) {
       if (i + 1 >= argc || !parseNumbers(argv[i + 1], out, count))
       {
@@ -172,6 +237,10 @@ int main(int argc, char** argv)
       value(v, 1);
       options.faults.drop_duration_s = v[0];
     }
+    else if (arg == "--report-state")
+    {
+      report_state = text();
+    }
     else if (arg == "--quiet")
     {
       quiet = true;
@@ -192,6 +261,12 @@ int main(int argc, char** argv)
   if (!(options.sip_cycle_s >= 0.01 && options.sip_cycle_s <= 1.0) || !(options.watchdog_s > 0.0))
   {
     std::cerr << "amigobot_emulator: --sip-cycle must be in [0.01, 1] s and --watchdog > 0\n";
+    return 2;
+  }
+  StateReporter reporter;
+  if (!report_state.empty() && !reporter.open(report_state))
+  {
+    std::cerr << "amigobot_emulator: --report-state needs IPV4_ADDRESS:PORT, got '" << report_state << "'\n";
     return 2;
   }
   std::signal(SIGINT, onSignal);
@@ -221,9 +296,16 @@ int main(int argc, char** argv)
     std::cerr << "amigobot_emulator: " << e.what() << "\n";
     return 1;
   }
+  const auto report_period = std::chrono::duration<double>(options.sip_cycle_s);
+  auto next_report = std::chrono::steady_clock::now();
   while (!g_stop)
   {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (reporter.socket_fd >= 0 && std::chrono::steady_clock::now() >= next_report)
+    {
+      reporter.send(amigobot_driver::formatStateReport(options.name, wallSeconds(), emulator.state()));
+      next_report += std::chrono::duration_cast<std::chrono::steady_clock::duration>(report_period);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(reporter.socket_fd >= 0 ? 5 : 50));
   }
   emulator.stop();
   return 0;

@@ -330,8 +330,11 @@ TEST(Client, WatchdogStopsTheRobotAfterCmdVelTimeout)
   emulator.clearCommands();
   client.command(0.25, 0.1);
   const double sent = monotonicSeconds();
-  ASSERT_TRUE(waitUntil([&] { return emulator.state().target_v_mm_s == 250.0; }, 0.5));
-  EXPECT_EQ(6, emulator.state().target_w_deg_s);  // 0.1 rad/s = 5.7 deg/s, rounded
+  // VEL and RVEL are two packets: wait for both (under load the check may fall between them).
+  ASSERT_TRUE(
+      waitUntil([&] { return emulator.state().target_v_mm_s == 250.0 && emulator.state().target_w_deg_s == 6.0; }, 0.5))
+      << "target " << emulator.state().target_v_mm_s << " mm/s, " << emulator.state().target_w_deg_s
+      << " deg/s (0.1 rad/s = 5.7 deg/s, rounded to 6)";
   ASSERT_TRUE(waitUntil([&] { return emulator.state().target_v_mm_s == 0.0; }, 1.0));
   const double stopped = monotonicSeconds() - sent;
   EXPECT_GT(stopped, 0.3);
@@ -423,5 +426,28 @@ TEST(Client, ReconnectsOverTcpAfterTheEmulatorDropsTheClient)
   EXPECT_FALSE(client.status().info.closed_stale_session);
   EXPECT_EQ(LinkState::CONNECTED, client.status().state);
   client.stop();
+}
+}  // namespace amigobot_driver
+
+namespace amigobot_driver
+{
+// The true-state report is parsed by other programs (the stand-in fleet's pose bridge): its bytes are the contract.
+TEST(StateReport, FormatsTheTruePoseSpeedsAndMotorState)
+{
+  EmulatorState state;
+  state.true_pose = {1.25, -0.5, 3.0};
+  state.v_mm_s = 250.0;
+  state.w_deg_s = -90.0;
+  state.motors_enabled = true;
+  state.session = EmulatorState::OPEN;
+  state.link_up = true;
+  EXPECT_EQ(formatStateReport("robot3", 1766000000.125, state),
+            "amigobot_emulator_state 1 robot3 1766000000.125000 1.250000 -0.500000 3.000000 0.2500 -1.5708 1 1");
+  state.motors_enabled = false;
+  state.link_up = false;
+  state.v_mm_s = 0.0;
+  state.w_deg_s = 0.0;
+  EXPECT_EQ(formatStateReport("robot3", 2.0, state),
+            "amigobot_emulator_state 1 robot3 2.000000 1.250000 -0.500000 3.000000 0.0000 0.0000 0 0");
 }
 }  // namespace amigobot_driver

@@ -101,6 +101,12 @@ struct EmulatorState
   std::array<uint16_t, AMIGOBOT_SONAR_COUNT> last_sonar_mm{};  // last range sent per transducer
 };
 
+// One line of the emulator's true-state report (amigobot_emulator --report-state HOST:PORT sends one UDP datagram of
+// it per SIP cycle; docs/deployment.md): what a motion-capture system would see, plus the motor state, so that
+// tests can judge a stand-in fleet from the truth, not from the driver's odometry. Fields, space separated:
+//   amigobot_emulator_state 1 NAME WALL_TIME_S X_M Y_M THETA_RAD V_M_S W_RAD_S MOTORS_ENABLED SESSION_OPEN
+std::string formatStateReport(const std::string& name, double wall_time_s, const EmulatorState& state);
+
 class RobotEmulator
 {
 public:

@@ -205,6 +205,7 @@ bool Driver::readSettings(Settings* settings, std::string* error)
   p.boolean("enable_motors", &c.enable_motors_on_connect);
   p.boolean("enable_sonar", &c.enable_sonar);
   p.boolean("publish_tf", &publish_tf_);
+  p.boolean("publish_map_transform", &publish_map_transform_);
   p.number("battery_warn_voltage", &battery_warn_v_);
   p.number("battery_error_voltage", &battery_error_v_);
   // Type errors first, then the range rules of the core (ClientOptions::validate; a parameter with a type
@@ -315,7 +316,10 @@ void Driver::publishStaticTransforms(const RobotParams& params)
   t.transform.translation.x = initial_pose_[0];
   t.transform.translation.y = initial_pose_[1];
   t.transform.rotation = yawToQuaternion(initial_pose_[2]);
-  transforms.push_back(t);
+  if (publish_map_transform_)
+  {
+    transforms.push_back(t);
+  }
   for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
   {
     const SonarPose& s = params.sonar[static_cast<size_t>(k)];

@@ -12,6 +12,10 @@ std::string positiveNumberRule(double value);
 std::string nonNegativeIntegerRule(int value);
 std::string choiceRule(const std::string& value, const std::vector<std::string>& allowed);
 std::string nonEmptyRule(const std::string& value);
+/// A per-robot topic name pattern: contains "{robot}" (replaced by each robot's name), otherwise a valid name.
+std::string topicPatternRule(const std::string& pattern);
+/// The pattern with every "{robot}" replaced by `robot`.
+std::string expandTopicPattern(const std::string& pattern, const std::string& robot);
 
 }  // namespace formation_control
 

@@ -1,5 +1,6 @@
 #include "formation_control/parameter_rules.h"
 
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -41,6 +42,35 @@ std::string choiceRule(const std::string& value, const std::vector<std::string>&
 std::string nonEmptyRule(const std::string& value)
 {
   return value.empty() ? "must not be empty" : "";
+}
+
+std::string topicPatternRule(const std::string& pattern)
+{
+  const std::string placeholder = "{robot}";
+  if (pattern.find(placeholder) == std::string::npos)
+  {
+    return "must contain {robot} (one topic per robot), got '" + pattern + "'";
+  }
+  const std::string example = expandTopicPattern(pattern, "robot1");
+  for (char c : example)
+  {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || c == '~'))
+    {
+      return "must be a ROS topic name with {robot} in it, got '" + pattern + "'";
+    }
+  }
+  return "";
+}
+
+std::string expandTopicPattern(const std::string& pattern, const std::string& robot)
+{
+  const std::string placeholder = "{robot}";
+  std::string out = pattern;
+  for (size_t at = out.find(placeholder); at != std::string::npos; at = out.find(placeholder, at + robot.size()))
+  {
+    out.replace(at, placeholder.size(), robot);
+  }
+  return out;
 }
 
 }  // namespace formation_control

@@ -15,7 +15,12 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   timeout_ = params.positiveNumber("timeout", 0.3);
   controller_timeout_ = params.positiveNumber("controller_timeout", 1.0);
   monitor_controllers_ = params.boolean("monitor_controllers", true);
-  pose_source_ = params.choice("pose_source", "ground_truth", {"ground_truth", "tf"});
+  pose_source_ = params.choice("pose_source", "ground_truth", {"tf", "pose_topic", "odometry_topic", "ground_truth"});
+  const std::string pose_topic_pattern = params.text("pose_topic_pattern", "{robot}/pose");
+  params.fail("pose_topic_pattern", topicPatternRule(pose_topic_pattern));
+  const std::string odometry_topic_pattern =
+      params.text("odometry_topic_pattern", pose_source_ == "ground_truth" ? "{robot}/ground_truth" : "{robot}/odom");
+  params.fail("odometry_topic_pattern", topicPatternRule(odometry_topic_pattern));
   map_frame_ = params.text("map_frame", "map");
   params.fail("map_frame", nonEmptyRule(map_frame_));
   base_frame_suffix_ = params.text("base_frame_suffix", "/base_link");
@@ -33,16 +38,23 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
       design_, initialFormationState(design_, initial_shape, point[0], point[1]));
 
   const int robot_count = design_.robotCount();
-  ground_truth_.resize(robot_count);
-  ground_truth_receipt_.resize(robot_count);
+  topic_poses_.resize(robot_count);
   controller_heard_.resize(robot_count);
   for (int i = 0; i < robot_count; ++i)
   {
     const std::string& robot = design_.robots[i];
-    if (pose_source_ == "ground_truth")
+    if (pose_source_ == "ground_truth" || pose_source_ == "odometry_topic")
     {
       subscribers_.push_back(nh.subscribe<nav_msgs::Odometry>(
-          robot + "/ground_truth", 2, [this, i](const nav_msgs::Odometry::ConstPtr& msg) { onGroundTruth(i, msg); },
+          expandTopicPattern(odometry_topic_pattern, robot), 2,
+          [this, i](const nav_msgs::Odometry::ConstPtr& msg) { onTopicPose(i, msg->header, msg->pose.pose); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+    }
+    else if (pose_source_ == "pose_topic")
+    {
+      subscribers_.push_back(nh.subscribe<geometry_msgs::PoseStamped>(
+          expandTopicPattern(pose_topic_pattern, robot), 2,
+          [this, i](const geometry_msgs::PoseStamped::ConstPtr& msg) { onTopicPose(i, msg->header, msg->pose); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
     }
     if (monitor_controllers_)
@@ -68,10 +80,19 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
                                                   << "'");
 }
 
-void PlatoonBroadcaster::onGroundTruth(int robot, const nav_msgs::Odometry::ConstPtr& msg)
+void PlatoonBroadcaster::onTopicPose(int robot, const std_msgs::Header& header, const geometry_msgs::Pose& pose)
 {
-  ground_truth_[robot] = msg;
-  ground_truth_receipt_[robot] = ros::Time::now();
+  TopicPose& last = topic_poses_[robot];
+  if (last.received && header.stamp < last.stamp)
+  {
+    ++last.out_of_order;  // a reordered message: the newer pose stays
+    return;
+  }
+  const auto& q = pose.orientation;
+  last.received = true;
+  last.pose = Pose2D{pose.position.x, pose.position.y, yawOf(q.x, q.y, q.z, q.w)};
+  last.stamp = header.stamp;
+  last.receipt = ros::Time::now();
 }
 
 void PlatoonBroadcaster::onControllerState(int robot, const ObserverState::ConstPtr&)
@@ -96,22 +117,27 @@ bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* 
   {
     const std::string& robot = design_.robots[i];
     Pose2D& pose = (*poses)[i];
-    if (pose_source_ == "ground_truth")
+    if (pose_source_ != "tf")
     {
-      const auto& msg = ground_truth_[i];
-      if (!msg)
+      const TopicPose& last = topic_poses_[i];
+      if (!last.received)
       {
-        problems << robot << ": no ground truth yet; ";
+        problems << robot << ": no pose yet (" << pose_source_ << "); ";
         continue;
       }
-      const double age = (now - ground_truth_receipt_[i]).toSec();
+      // Receipt age, not stamp age: a pose source's clock (a motion-capture PC) need not be this machine's.
+      const double age = (now - last.receipt).toSec();
       if (age > timeout_)
       {
-        problems << robot << ": ground truth " << age << " s old; ";
+        problems << robot << ": pose (" << pose_source_ << ") " << age << " s old";
+        if (last.out_of_order > 0)
+        {
+          problems << ", " << last.out_of_order << " out-of-order poses dropped";
+        }
+        problems << "; ";
         continue;
       }
-      const auto& q = msg->pose.pose.orientation;
-      pose = Pose2D{msg->pose.pose.position.x, msg->pose.pose.position.y, yawOf(q.x, q.y, q.z, q.w)};
+      pose = last.pose;
     }
     else
     {

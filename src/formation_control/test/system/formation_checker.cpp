@@ -5,7 +5,8 @@
 // within the limits, robots never overlapping. The simulator starts paused (launch/sim_formation.launch): the run
 // starts at t = 0 with every node listening, so the first broadcast and every controller's first command must come
 // right after t = 0. Modes (~check): formation | stale (cuts the broadcast for a while) | kill (kills one
-// controller node).
+// controller node). On the wall clock (a stand-in fleet of emulators, nothing paused) the run's t = 0 is the first
+// broadcast, and the ground truth is whatever publishes <robot>/ground_truth (the emulators' state bridge).
 #include "../sim_clock.h"
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
@@ -68,6 +69,8 @@ protected:
     pnh.param("kill_at", kill_at_, 20.0);
     pnh.param("kill_robot", kill_robot_, std::string("robot2"));
     pnh.param("expect_collision", expect_collision_, false);
+    pnh.param("check_true_speeds", check_true_speeds_, false);
+    pnh.param("start_timeout", start_timeout_, 60.0);
     const int n = design_.robotCount();
     poses_.resize(n);
     histories_.resize(n);
@@ -130,6 +133,8 @@ protected:
       return;
     }
     history.emplace_back(stamp, Pose2D{m->pose.pose.position.x, m->pose.pose.position.y, yawOf(q.x, q.y, q.z, q.w)});
+    peak_true_v_ = std::max(peak_true_v_, std::abs(m->twist.twist.linear.x));
+    peak_true_w_ = std::max(peak_true_w_, std::abs(m->twist.twist.angular.z));
     if (history.size() > 400)
     {
       history.pop_front();
@@ -340,7 +345,27 @@ protected:
     return client.execute("shutdown", kill_args, kill_result);
   }
 
-  bool runUntil(double until) { return runUntilSimTime(until); }
+  /// Waits until `until` [s] after the run's t = 0 (sim time 0, or on the wall clock the first broadcast).
+  bool runUntil(double until) { return runUntilSimTime(time_origin_ + until); }
+
+  /// Wall clock: t = 0 is the first broadcast (the robots' parts come up in their own time). False on timeout.
+  bool waitForFirstBroadcast()
+  {
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(start_timeout_);
+    while (ros::ok() && ros::WallTime::now() < give_up)
+    {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (first_broadcast_ >= 0.0)
+        {
+          time_origin_ = first_broadcast_;
+          return true;
+        }
+      }
+      ros::WallDuration(0.01).sleep();
+    }
+    return false;
+  }
 
   void checkFormation()
   {
@@ -384,7 +409,14 @@ protected:
     std::cout << "  closest approach to a wall or box " << closest_wall_ << " m (surface; tracked up to 0.2 m)"
               << std::endl;
     std::cout << "  min centre distance " << min_distance_seen_ << " m, collisions " << collisions_ << ", peak |v| "
-              << peak_v_ << " m/s, peak |omega| " << peak_w_ << " rad/s, " << commands_ << " commands" << std::endl;
+              << peak_v_ << " m/s, peak |omega| " << peak_w_ << " rad/s, " << commands_ << " commands; true peak |v| "
+              << peak_true_v_ << " m/s, |omega| " << peak_true_w_ << " rad/s" << std::endl;
+    if (check_true_speeds_)
+    {
+      // The robots' own speeds (not only the commands) within the limits, up to the speed report's rounding.
+      EXPECT_LE(peak_true_v_, design_.limits.max_linear_speed + 0.005);
+      EXPECT_LE(peak_true_w_, design_.limits.max_angular_speed + 0.005);
+    }
     std::cout << "  controllers first running at";
     for (std::size_t i = 0; i < first_running_.size(); ++i)
     {
@@ -401,11 +433,12 @@ protected:
     std::cout << std::endl;
     // Everything listened from t = 0 (the broadcast runs at 20 Hz, each controller answers it).
     EXPECT_GE(first_broadcast_, 0.0) << "no broadcast";
-    EXPECT_LT(first_broadcast_, START_LATENCY) << "the first broadcast came late: not every node listened at t = 0";
+    EXPECT_LT(first_broadcast_ - time_origin_, START_LATENCY)
+        << "the first broadcast came late: not every node listened at t = 0";
     for (std::size_t i = 0; i < first_cmd_time_.size(); ++i)
     {
       EXPECT_GE(first_cmd_time_[i], 0.0) << design_.robots[i] << " never commanded";
-      EXPECT_LT(first_cmd_time_[i], START_LATENCY) << design_.robots[i] << "'s first command came late";
+      EXPECT_LT(first_cmd_time_[i] - time_origin_, START_LATENCY) << design_.robots[i] << "'s first command came late";
     }
     EXPECT_EQ(collisions_, 0u);
     EXPECT_GE(closest_wall_, wall_clearance_) << "a robot came closer than " << wall_clearance_ << " m to a wall";
@@ -448,12 +481,20 @@ protected:
   double cut_start_ = -1.0, resumed_at_ = -1.0, killed_at_ = -1.0, kill_reported_after_ = -1.0;
   bool stale_reported_ = false, moving_after_resume_ = false;
   bool expect_collision_ = false;
-  std::vector<double> safety_time_;  ///< [s] per robot, from its safety layer (-1: none heard)
+  bool check_true_speeds_ = false;                ///< judge the ground truth's speeds against the limits too
+  double peak_true_v_ = 0.0, peak_true_w_ = 0.0;  ///< from the ground truth's twist
+  double start_timeout_ = 60.0;                   ///< [s] wall clock: how long to wait for the first broadcast
+  double time_origin_ = 0.0;                      ///< [s] the run's t = 0 (wall clock: the first broadcast)
+  std::vector<double> safety_time_;               ///< [s] per robot, from its safety layer (-1: none heard)
 };
 
 TEST_F(FormationChecker, Run)
 {
   // The simulator holds the clock at 0 until this checker and every node listen: the scenario runs from t = 0.
+  if (!ros::Time::isSimTime())
+  {
+    ASSERT_TRUE(waitForFirstBroadcast()) << "no broadcast within " << start_timeout_ << " s (wall clock)";
+  }
   double until = duration_;
   if (check_ == "kill")
   {

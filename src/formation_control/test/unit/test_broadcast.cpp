@@ -528,5 +528,15 @@ TEST(ParameterRules, SayWhichRuleAValueBreaks)
   EXPECT_EQ(nonEmptyRule(""), "must not be empty");
 }
 
+TEST(ParameterRules, TopicPatternsNeedTheRobotPlaceholder)
+{
+  EXPECT_EQ(topicPatternRule("{robot}/pose"), "");
+  EXPECT_EQ(topicPatternRule("/mocap/{robot}/pose"), "");
+  EXPECT_EQ(topicPatternRule("/mocap/pose"), "must contain {robot} (one topic per robot), got '/mocap/pose'");
+  EXPECT_EQ(topicPatternRule("{robot}/po se"), "must be a ROS topic name with {robot} in it, got '{robot}/po se'");
+  EXPECT_EQ(expandTopicPattern("/vicon/{robot}/{robot}", "amigo2"), "/vicon/amigo2/amigo2");
+  EXPECT_EQ(expandTopicPattern("{robot}", "{robot}x"), "{robot}x");  // no re-expansion of what was inserted
+}
+
 }  // namespace
 }  // namespace formation_control

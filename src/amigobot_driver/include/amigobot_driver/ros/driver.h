@@ -48,6 +48,7 @@ private:
   std::string robot_;
   std::string map_frame_ = "map";
   std::array<double, 3> initial_pose_{};
+  bool publish_map_transform_ = true;  // false: a localiser (AMCL, ...) publishes map -> <robot>/odom
   bool publish_tf_ = true;
   double battery_warn_v_ = 11.75;
   double battery_error_v_ = 11.0;

@@ -1,4 +1,5 @@
-// ROS shell of the exogenous unit: robot poses (ground truth or tf) to /platoon/state at a fixed rate,
+// ROS shell of the exogenous unit: robot poses (tf, a PoseStamped or an Odometry topic per robot) to /platoon/state
+// at a fixed rate,
 // with each formation command's jump applied in the broadcast in which it takes effect.
 #ifndef FORMATION_CONTROL_ROS_PLATOON_BROADCASTER_H
 #define FORMATION_CONTROL_ROS_PLATOON_BROADCASTER_H
@@ -9,6 +10,7 @@
 #include "formation_control/platoon_broadcast.h"
 #include "formation_control/platoon_functions.h"
 
+#include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <tf2_ros/buffer.h>
@@ -24,8 +26,11 @@ namespace formation_control
 class PlatoonBroadcaster
 {
 public:
-  /// Parameters (private): rate [Hz] (20), pose_source (ground_truth | tf), timeout [s] (0.3, pose age),
-  /// map_frame (map), base_frame_suffix (/base_link), monitor_controllers (true), controller_timeout [s] (1.0),
+  /// Parameters (private): rate [Hz] (20), pose_source (tf | pose_topic | odometry_topic | ground_truth, the
+  /// last being odometry_topic on the simulator's <robot>/ground_truth), timeout [s] (0.3, pose age),
+  /// pose_topic_pattern ({robot}/pose), odometry_topic_pattern ({robot}/ground_truth): topic names with {robot}
+  /// replaced by each robot's name; map_frame (map), base_frame_suffix (/base_link, tf), monitor_controllers
+  /// (true), controller_timeout [s] (1.0),
   /// initial_shape, path_point [x, y] (m), state_topic (/platoon/state), robot_radius [m] (0.18, rviz only).
   /// Throws ConfigurationError.
   PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh);
@@ -33,7 +38,8 @@ public:
 private:
   void onTimer(const ros::TimerEvent& event);
   void onCommand(const FormationCommand::ConstPtr& msg);
-  void onGroundTruth(int robot, const nav_msgs::Odometry::ConstPtr& msg);
+  /// A pose from a topic source: kept unless it is older than the last one of the same robot (out of order).
+  void onTopicPose(int robot, const std_msgs::Header& header, const geometry_msgs::Pose& pose);
   void onControllerState(int robot, const ObserverState::ConstPtr& msg);
   /// Fills poses; returns false with the offending robots in `why`.
   bool gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why);
@@ -47,8 +53,14 @@ private:
   bool monitor_controllers_ = true;
   std::unique_ptr<PlatoonBroadcastEncoder> encoder_;  ///< the protocol: events, wraps, sequence numbers
 
-  std::vector<nav_msgs::Odometry::ConstPtr> ground_truth_;
-  std::vector<ros::Time> ground_truth_receipt_;
+  struct TopicPose  ///< the last pose of a robot from pose_topic / odometry_topic
+  {
+    bool received = false;
+    Pose2D pose;
+    ros::Time stamp, receipt;
+    uint64_t out_of_order = 0;
+  };
+  std::vector<TopicPose> topic_poses_;
   std::vector<ros::Time> controller_heard_;
   std::vector<ros::Subscriber> subscribers_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
