@@ -10,6 +10,8 @@ PACKAGES=(
   build-essential cmake ccache libgtest-dev libgmock-dev clang libclang-rt-14-dev clang-format clang-tidy
   # lint of the scripts
   shellcheck flake8
+  # the fleet test with one network namespace per robot machine: ssh for roslaunch's <machine> tags, tc, veth
+  openssh-server openssh-client python3-paramiko iproute2
   # Debian's own ROS 1
   ros-base ros-base-dev rosbash catkin-lint
   python3-rostest python3-roslaunch python3-rosbag python3-rosnode python3-rostopic python3-rosservice

@@ -197,6 +197,11 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=tf DEPENDENCIES formation_checker)
       add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=pose_topic mode:=centralized
                   DEPENDENCIES formation_checker)
+      # The same fleet with every robot on its own machine: network namespaces joined by veth links to a bridge,
+      # an sshd in each, roslaunch <machine> tags (needs root; test/fleet/netns_fleet.py).
+      catkin_run_tests_target("netns" "fleet_netns" "fleet_netns.xml"
+        COMMAND "/usr/bin/python3 ${FC_SYSTEM_TEST_DIR}/fleet/netns_fleet.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/fleet_netns.xml"
+        DEPENDENCIES formation_checker)
     endif()
   else()
     message(STATUS "${PROJECT_NAME}: system rostests skipped (need amigobot_sim and observer_design's design_formation)")

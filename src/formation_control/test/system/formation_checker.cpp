@@ -430,15 +430,24 @@ protected:
     {
       std::cout << " " << design_.robots[i] << " " << first_cmd_time_[i] << " s";
     }
+    std::cout << "; first running after the first broadcast:";
+    for (std::size_t i = 0; i < first_running_.size(); ++i)
+    {
+      std::cout << " " << design_.robots[i] << " " << first_running_[i] - first_broadcast_ << " s";
+    }
     std::cout << std::endl;
-    // Everything listened from t = 0 (the broadcast runs at 20 Hz, each controller answers it).
     EXPECT_GE(first_broadcast_, 0.0) << "no broadcast";
-    EXPECT_LT(first_broadcast_ - time_origin_, START_LATENCY)
-        << "the first broadcast came late: not every node listened at t = 0";
     for (std::size_t i = 0; i < first_cmd_time_.size(); ++i)
     {
       EXPECT_GE(first_cmd_time_[i], 0.0) << design_.robots[i] << " never commanded";
-      EXPECT_LT(first_cmd_time_[i] - time_origin_, START_LATENCY) << design_.robots[i] << "'s first command came late";
+      // Sim time: everything listened from t = 0 (the broadcast runs at 20 Hz, each controller answers it). On
+      // the wall clock nothing is paused: each robot's part comes up in its own time and starts from the
+      // broadcast it first gets (the spread is printed above); only the settling is judged.
+      if (ros::Time::isSimTime())
+      {
+        EXPECT_LT(first_broadcast_, START_LATENCY) << "the first broadcast came late: not every node listened at t = 0";
+        EXPECT_LT(first_cmd_time_[i], START_LATENCY) << design_.robots[i] << "'s first command came late";
+      }
     }
     EXPECT_EQ(collisions_, 0u);
     EXPECT_GE(closest_wall_, wall_clearance_) << "a robot came closer than " << wall_clearance_ << " m to a wall";
