@@ -115,6 +115,13 @@ if(CATKIN_ENABLE_TESTING)
                    centralized_controller)
   target_compile_options(test_broadcast_mismatch PRIVATE ${FC_WARNINGS})
 
+  # The broadcaster's topic pose sources: newest pose, reordered, NaN and silent robots (no simulator).
+  add_rostest_gtest(test_pose_sources test/rostest/pose_sources.test test/rostest/test_pose_sources.cpp)
+  target_link_libraries(test_pose_sources ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+  add_dependencies(test_pose_sources ${${PROJECT_NAME}_EXPORTED_TARGETS} platoon_broadcaster)
+  target_compile_options(test_pose_sources PRIVATE ${FC_WARNINGS})
+  add_rostest(test/rostest/pose_sources.test ARGS source:=odometry_topic DEPENDENCIES test_pose_sources)
+
   # Parameters of a wrong type: every component refuses to start, naming the parameter.
   add_rostest_gtest(test_parameter_types test/rostest/parameter_types.test test/rostest/test_parameter_types.cpp)
   target_link_libraries(test_parameter_types ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
