@@ -9,11 +9,13 @@
   <arg name="initial_pose" default="[0.0, 0.0, 0.0]" doc="[x, y, theta] in map: the static map -> odom transform"/>
   <arg name="publish_map_transform" default="true" doc="false: a localiser publishes map -> odom (initial pose unused)"/>
   <arg name="subtype" default="" doc="force amigo | amigo-sh; empty: what the robot reports"/>
-  <arg name="machine" default="localhost"/>
+  <arg name="machine" default="" doc="a machine declared by the including file; empty: this machine"/>
   <arg name="controller" default="true" doc="false: the centralised baseline drives this robot"/>
   <arg name="rate" default="20.0"/>
   <arg name="timeout" default="0.3"/>
   <arg name="safety" default="true" doc="the sonar safety layer between the controller and cmd_vel"/>
+  <arg name="design_wait" default="120" doc="[s] how long the robot's controller and safety layer wait for the
+       central machine's design (/formation/design_yaml) when this robot is started first"/>
   <group ns="$(arg robot)">
     <node machine="$(arg machine)" pkg="amigobot_driver" type="amigobot_driver_node" name="amigobot_driver"
           output="screen" required="true">
@@ -28,6 +30,7 @@
       <param name="robot" value="$(arg robot)"/>
       <param name="rate" value="$(arg rate)"/>
       <param name="timeout" value="$(arg timeout)"/>
+      <param name="design_wait" value="$(arg design_wait)"/>
     </node>
     <group if="$(arg safety)">
       <node machine="$(arg machine)" pkg="nodelet" type="nodelet" name="manager" args="manager" output="screen"
@@ -35,12 +38,14 @@
       <node machine="$(arg machine)" pkg="nodelet" type="nodelet" name="safety_layer" output="screen" required="true"
             args="load formation_control/SafetyLayer manager --no-bond">
         <param name="robot" value="$(arg robot)"/>
+        <param name="design_wait" value="$(arg design_wait)"/>
       </node>
       <node if="$(arg controller)" machine="$(arg machine)" pkg="nodelet" type="nodelet" name="observer_controller"
             output="screen" required="true" args="load formation_control/ObserverController manager --no-bond">
         <param name="robot" value="$(arg robot)"/>
         <param name="rate" value="$(arg rate)"/>
         <param name="timeout" value="$(arg timeout)"/>
+        <param name="design_wait" value="$(arg design_wait)"/>
         <param name="command_topic" value="safety_demand"/>
         <param name="applied_topic" value="safety_applied"/>
       </node>

@@ -204,6 +204,10 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=tf DEPENDENCIES formation_checker)
       add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=pose_topic mode:=centralized
                   DEPENDENCIES formation_checker)
+      # The commands of docs/deployment.md, read from the page, against emulated robots.
+      catkin_run_tests_target("python" "deployment_commands" "rosunit-test_deployment_commands.xml"
+        COMMAND "/usr/bin/python3 ${FC_SYSTEM_TEST_DIR}/fleet/test_deployment_commands.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_deployment_commands.xml"
+        DEPENDENCIES formation_checker)
       # The same fleet with every robot on its own machine: network namespaces joined by veth links to a bridge,
       # an sshd in each, roslaunch <machine> tags (needs root; test/fleet/netns_fleet.py).
       catkin_run_tests_target("netns" "fleet_netns" "fleet_netns.xml"

@@ -2,6 +2,7 @@
 
 #include "formation_control/parameter_rules.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -61,6 +62,36 @@ Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& option
 {
   Design design;
   std::string error, text, path;
+  // A robot's part started by hand may come up before the central machine has set the design: wait for it
+  // (~design_wait [s] of wall time; 0, the default, does not wait).
+  double wait = 0.0;
+  XmlRpc::XmlRpcValue raw_wait;
+  if (pnh.getParam("design_wait", raw_wait))
+  {
+    if (raw_wait.getType() != XmlRpc::XmlRpcValue::TypeDouble && raw_wait.getType() != XmlRpc::XmlRpcValue::TypeInt)
+    {
+      throw ConfigurationError("parameter " + pnh.resolveName("design_wait") + " must be a number of seconds, got " +
+                               shown(raw_wait));
+    }
+    wait =
+        raw_wait.getType() == XmlRpc::XmlRpcValue::TypeInt ? static_cast<int>(raw_wait) : static_cast<double>(raw_wait);
+  }
+  const std::vector<std::string> design_params = {pnh.resolveName("design_yaml"), "/formation/design_yaml",
+                                                  pnh.resolveName("design"), "/formation/design"};
+  auto any_set = [&design_params] {
+    return std::any_of(design_params.begin(), design_params.end(),
+                       [](const std::string& name) { return ros::param::has(name); });
+  };
+  if (wait > 0.0 && !any_set())
+  {
+    ROS_INFO_STREAM(pnh.getNamespace() << ": waiting up to " << wait
+                                       << " s for the design (/formation/design_yaml, set by the central machine)");
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wait);
+    while (ros::ok() && !any_set() && ros::WallTime::now() < give_up)
+    {
+      ros::WallDuration(0.2).sleep();
+    }
+  }
   if (getDesignParam(pnh, "design_yaml", "/formation/design_yaml", XmlRpc::XmlRpcValue::TypeString,
                      "a string (the design file's text)", &text))
   {
@@ -81,7 +112,9 @@ Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& option
   {
     throw ConfigurationError(
         "no design: set ~design_yaml (the design file's text) or ~design (its path), or "
-        "/formation/design_yaml or /formation/design");
+        "/formation/design_yaml or /formation/design" +
+        (wait > 0.0 ? " (waited " + std::to_string(wait) + " s: is the central machine's launch running?)" :
+                      std::string()));
   }
   std::vector<std::string> robots;
   if (getDesignParam(pnh, "robots", "/formation/spec/robots", XmlRpc::XmlRpcValue::TypeArray, "a list of robot names",

@@ -66,6 +66,9 @@ TEST(ParameterTypes, TheObserverControllerRefusesAWrongTypeNamingTheParameter)
   EXPECT_NAMES(both, "observer_controller/platoon_topic must be a string");
   // An integer where a number is asked for is a number.
   EXPECT_EQ(refusal<ObserverControllerRos>(ns, pnh, {{"rate", XmlRpc::XmlRpcValue(10)}}), "");
+  EXPECT_NAMES(refusal<ObserverControllerRos>(ns, pnh, {{"design_wait", XmlRpc::XmlRpcValue("long")}}),
+               "observer_controller/design_wait must be a number of seconds, got the string 'long'");
+  EXPECT_EQ(refusal<ObserverControllerRos>(ns, pnh, {{"design_wait", XmlRpc::XmlRpcValue(2)}}), "");
 }
 
 TEST(ParameterTypes, TheCentralizedControllerRefusesAWrongTypeNamingTheParameter)
@@ -88,8 +91,13 @@ TEST(ParameterTypes, TheBroadcasterRefusesAWrongTypeNamingTheParameter)
                "platoon_broadcaster/monitor_controllers must be true or false");
   EXPECT_NAMES(refusal<PlatoonBroadcaster>(ns, pnh, {{"path_point", XmlRpc::XmlRpcValue("here")}}),
                "platoon_broadcaster/path_point must be a list of 2 finite numbers");
-  EXPECT_NAMES(refusal<PlatoonBroadcaster>(ns, pnh, {{"pose_source", XmlRpc::XmlRpcValue("odom")}}),
-               "platoon_broadcaster/pose_source must be 'ground_truth' or 'tf', got 'odom'");
+  EXPECT_NAMES(
+      refusal<PlatoonBroadcaster>(ns, pnh, {{"pose_source", XmlRpc::XmlRpcValue("odom")}}),
+      "platoon_broadcaster/pose_source must be 'tf', 'pose_topic', 'odometry_topic' or 'ground_truth', got 'odom'");
+  EXPECT_NAMES(refusal<PlatoonBroadcaster>(ns, pnh, {{"pose_topic_pattern", XmlRpc::XmlRpcValue("/mocap/pose")}}),
+               "platoon_broadcaster/pose_topic_pattern must contain {robot}");
+  EXPECT_NAMES(refusal<PlatoonBroadcaster>(ns, pnh, {{"odometry_topic_pattern", XmlRpc::XmlRpcValue(3)}}),
+               "platoon_broadcaster/odometry_topic_pattern must be a string");
   EXPECT_NAMES(refusal<PlatoonBroadcaster>(ns, pnh, {{"initial_shape", XmlRpc::XmlRpcValue("circle")}}),
                "platoon_broadcaster/initial_shape must be 'paper' or 'shifted', got 'circle'");
 }

@@ -25,7 +25,9 @@ public:
 
 /// Loads the design: private `~design_yaml` (the file's text) or `~design` (a path), else the same names under
 /// the global `/formation` namespace (where the launch files put them). Checks the launched robots when a
-/// `~robots` or `/formation/spec/robots` list is set (the launch files load the spec there). Throws ConfigurationError.
+/// `~robots` or `/formation/spec/robots` list is set (the launch files load the spec there). With `~design_wait`
+/// [s] > 0 it first waits that long for one of them to be set (a robot started by hand before the central machine).
+/// Throws ConfigurationError.
 Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& options = ReadOptions());
 
 /// Reads a component's parameters with type checks (a parameter that is set must have the right type; an unset one
