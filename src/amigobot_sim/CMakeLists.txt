@@ -27,7 +27,7 @@ find_package(mrpt-maps REQUIRED)
 find_package(mrpt-kinematics REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-add_service_files(FILES SetPose.srv Step.srv)
+add_service_files(FILES FailRobot.srv ReviveRobot.srv SetPose.srv Step.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
@@ -109,6 +109,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_mrpt_traps.cpp
     test/test_sim_options.cpp
     test/test_start_gate.cpp
+    test/test_fail_revive.cpp
     test/test_main.cpp
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test
   )

@@ -5,12 +5,17 @@
 // exact arc integration of the ground truth, odometry from the true increments; then collision resolution (a robot
 // whose move would bring it into, or deeper into, contact with a wall or another robot is put back and stopped);
 // then the sonars due at this step fire.
+//
+// A robot can be failed (failRobot) and revived (reviveRobot): a stalled robot stands still for good, ignores
+// commands, fires no sonar and is still a disc the others' sonar sees and collide with; a removed one is out of the
+// world (no disc, no contacts). The ROS shell stops publishing a failed robot's topics (docs/simulator.md).
 #ifndef AMIGOBOT_SIM_SIMULATOR_H
 #define AMIGOBOT_SIM_SIMULATOR_H
 
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +48,35 @@ struct SimulatorConfig
 /// Throws std::invalid_argument naming the offending field.
 void validate(const SimulatorConfig& config);
 
+/// Whether a robot takes part in the simulation (failRobot / reviveRobot).
+enum class RobotCondition
+{
+  ACTIVE,   ///< normal
+  STALLED,  ///< failed in place: motors stopped for good, still an obstacle, sensors silent
+  REMOVED   ///< failed and out of the world: no obstacle, no sensors
+};
+
+/// "active", "stalled", "removed".
+const char* conditionName(RobotCondition condition);
+
+/// How failRobot fails a robot.
+enum class FailMode
+{
+  STALL,
+  REMOVE
+};
+
+/// "stall" -> STALL, "remove" -> REMOVE; anything else (also "") -> nullopt.
+std::optional<FailMode> parseFailMode(const std::string& mode);
+
+/// Outcome of a request that may be refused (failRobot, reviveRobot): on refusal nothing changed and the message
+/// says why; on success it says what was done.
+struct RequestResult
+{
+  bool success{false};
+  std::string message;
+};
+
 struct RobotState
 {
   Pose2D ground_truth;    ///< map frame
@@ -60,6 +94,9 @@ struct RobotState
   double closest_wall{std::numeric_limits<double>::infinity()};
   uint64_t watchdog_stops{0};     ///< times the watchdog stopped a commanded robot
   uint64_t rejected_commands{0};  ///< non-finite commands
+  RobotCondition condition{RobotCondition::ACTIVE};
+  double failed_at{-1.0};  ///< s: when it was last failed (< 0: never)
+  uint64_t failures{0};    ///< times it was failed
 };
 
 /// How far beyond its surface a robot's distance to the walls is tracked (RobotState::closest_wall) [m].
@@ -88,15 +125,28 @@ public:
             std::shared_ptr<const World> world = std::make_shared<World>());
 
   /// Sets a robot's velocity command (clamped to the limits). Non-finite values are rejected: the robot is
-  /// commanded to stop instead and false is returned.
+  /// commanded to stop instead and false is returned. A failed robot ignores every command (returns true).
   bool setCommand(size_t robot, double v, double omega);
   void setMotorsEnabled(size_t robot, bool enabled);
   /// Teleports a robot (map frame); its odometry is moved to agree with the static map -> odom transform (the
-  /// initial pose) and its velocity is zeroed. Returns false for a non-finite pose.
+  /// initial pose) and its velocity is zeroed. Returns false for a non-finite pose or a failed robot.
   bool setPose(size_t robot, const Pose2D& pose);
   /// Puts every robot back at its initial pose at rest, clears commands and counters' contact state, re-seeds the
-  /// odometry. Time keeps running forward (ROS nodes do not like time going backwards).
+  /// odometry; failed robots are revived. Time keeps running forward (ROS nodes do not like time going backwards).
   void resetRobots();
+
+  /// Fails a robot. mode "stall": it stops at once and for good (commands ignored), stays in the world as an
+  /// obstacle for the others' sonar and collisions, and fires no sonar of its own. mode "remove": it leaves the
+  /// world (no obstacle, no contacts, no sonar). Its ground truth and odometry are kept for reviveRobot. Refused
+  /// (nothing changes) for an unknown robot, an unknown mode, or a robot already failed.
+  RequestResult failRobot(const std::string& robot, const std::string& mode);
+  /// Revives a failed robot at rest, its command cleared (it moves at the next command), its motors as they were.
+  /// `pose` empty: where it failed; its odometry continues from where it was (map -> odom unchanged). `pose`
+  /// [x, y, theta] (map frame): it is put there and its odometry moved to agree with the static map -> odom (the
+  /// initial pose), as setPose does. Refused (nothing changes) for an unknown robot, one not failed, a pose of
+  /// another size than 0 or 3 or not finite, or a pose where its disc would overlap another robot in the world or
+  /// an obstacle of the world (a stalled robot revived in place is not checked: it never left).
+  RequestResult reviveRobot(const std::string& robot, const std::vector<double>& pose = {});
 
   /// Advances one physics step.
   void step();
@@ -111,6 +161,11 @@ public:
   /// Index of a robot by name, or -1.
   long find(const std::string& name) const;
   const RobotState& state(size_t robot) const { return robots_.at(robot); }
+  RobotCondition condition(size_t robot) const { return robots_.at(robot).condition; }
+  /// Not failed: moves, obeys commands, its topics are published.
+  bool active(size_t robot) const { return condition(robot) == RobotCondition::ACTIVE; }
+  /// In the world (active or stalled): an obstacle for the others.
+  bool present(size_t robot) const { return condition(robot) != RobotCondition::REMOVED; }
   /// Odometry pose in the robot's odom frame (which starts at its initial pose).
   const Pose2D& odometryPose(size_t robot) const { return odometry_.at(robot).pose(); }
   const Odometry& odometry(size_t robot) const { return odometry_.at(robot); }
@@ -126,6 +181,8 @@ private:
   void resolveCollisions(const std::vector<RobotState>& before, const std::vector<Odometry>& odometry_before);
   void fireSonars();
   double wallClearance(const Pose2D& pose) const;
+  /// Why a robot's disc cannot be at `pose` (another robot in the world or an obstacle overlaps it), or "".
+  std::string placementConflict(size_t robot, const Pose2D& pose) const;
 
   SimulatorConfig config_;
   std::vector<RobotSpec> specs_;
@@ -140,7 +197,8 @@ private:
   uint64_t next_sonar_slot_{0};
   std::vector<SonarReading> sonar_readings_;
   std::vector<CollisionEvent> new_collisions_;
-  std::vector<Disc> discs_scratch_;
+  std::vector<Disc> discs_scratch_;        ///< the discs of the robots in the world
+  std::vector<size_t> disc_of_robot_;       ///< robot -> its index in discs_scratch_ (SIZE_MAX: removed)
   uint64_t collision_count_{0};
 };
 

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace amigobot_sim
@@ -37,7 +38,8 @@ struct SubscriberRequirement
 };
 
 /// The concrete requirements for these robots: every robot's topics (named "<robot>/<topic>") in robot order,
-/// then the other topics; requirements of 0 subscribers are left out.
+/// then the other topics; requirements of 0 subscribers are left out. The shell passes the robots that are not
+/// failed: a failed robot publishes nothing, and per_robot counts only the others.
 std::vector<SubscriberRequirement> expandRequirements(const StartGateOptions& options,
                                                       const std::vector<std::string>& robots);
 
@@ -63,6 +65,9 @@ public:
   Verdict update(double elapsed, const std::vector<int>& counts, std::string& report);
 
   const std::vector<SubscriberRequirement>& requirements() const { return requirements_; }
+  /// Replaces the requirements (e.g. without a robot failed while the clock is held: docs/simulator.md); the
+  /// timeout and the report schedule keep running from when waiting began.
+  void setRequirements(std::vector<SubscriberRequirement> requirements) { requirements_ = std::move(requirements); }
 
 private:
   std::vector<SubscriberRequirement> requirements_;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace amigobot_sim
@@ -47,7 +49,46 @@ bool finitePose(const Pose2D& p)
 {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
 }
+
+RequestResult refused(const std::string& message)
+{
+  return {false, message};
+}
+
+std::string poseText(const Pose2D& p)
+{
+  std::ostringstream out;
+  out << "[" << p.x << ", " << p.y << ", " << p.theta << "]";
+  return out.str();
+}
 }  // namespace
+
+const char* conditionName(RobotCondition condition)
+{
+  switch (condition)
+  {
+    case RobotCondition::ACTIVE:
+      return "active";
+    case RobotCondition::STALLED:
+      return "stalled";
+    case RobotCondition::REMOVED:
+      return "removed";
+  }
+  return "unknown";
+}
+
+std::optional<FailMode> parseFailMode(const std::string& mode)
+{
+  if (mode == "stall")
+  {
+    return FailMode::STALL;
+  }
+  if (mode == "remove")
+  {
+    return FailMode::REMOVE;
+  }
+  return std::nullopt;
+}
 
 void validate(const SimulatorConfig& config)
 {
@@ -155,7 +196,9 @@ void Simulator::resetRobots()
     fresh.collisions = robots_[i].collisions;  // counters survive a reset
     fresh.watchdog_stops = robots_[i].watchdog_stops;
     fresh.rejected_commands = robots_[i].rejected_commands;
-    robots_[i] = fresh;
+    fresh.failed_at = robots_[i].failed_at;
+    fresh.failures = robots_[i].failures;
+    robots_[i] = fresh;  // condition ACTIVE: a reset revives failed robots
     odometry_[i].reset(robotSeed(i));
   }
   robot_contacts_.assign(robots_.size(), std::vector<char>(robots_.size(), 0));
@@ -167,6 +210,10 @@ void Simulator::resetRobots()
 bool Simulator::setCommand(size_t robot, double v, double omega)
 {
   RobotState& r = robots_.at(robot);
+  if (r.condition != RobotCondition::ACTIVE)
+  {
+    return true;  // a failed robot hears nothing
+  }
   r.last_command_time = time();
   if (!std::isfinite(v) || !std::isfinite(omega))
   {
@@ -187,16 +234,143 @@ void Simulator::setMotorsEnabled(size_t robot, bool enabled)
 
 bool Simulator::setPose(size_t robot, const Pose2D& pose)
 {
-  if (!finitePose(pose))
+  RobotState& r = robots_.at(robot);
+  if (!finitePose(pose) || r.condition != RobotCondition::ACTIVE)
   {
     return false;
   }
-  RobotState& r = robots_.at(robot);
   r.ground_truth = {pose.x, pose.y, wrapAngle(pose.theta)};
   r.v = 0.0;
   r.omega = 0.0;
   odometry_.at(robot).setPose(relative(specs_[robot].initial_pose, r.ground_truth));
   return true;
+}
+
+std::string Simulator::placementConflict(size_t robot, const Pose2D& pose) const
+{
+  const double contact_distance = 2.0 * config_.robot_radius;
+  for (size_t j = 0; j < robots_.size(); ++j)
+  {
+    if (j == robot || !present(j))
+    {
+      continue;
+    }
+    const double gap = distance2d(pose, robots_[j].ground_truth);
+    if (gap < contact_distance)
+    {
+      std::ostringstream out;
+      out << "it would overlap " << specs_[j].name << " (" << conditionName(robots_[j].condition) << ", centres "
+          << gap << " m apart < " << contact_distance << " m)";
+      return out.str();
+    }
+  }
+  const double clearance = world_->nearestObstacle(pose.x, pose.y, config_.robot_radius);
+  if (clearance < config_.robot_radius)
+  {
+    std::ostringstream out;
+    out << "it would overlap an obstacle of the world (centre " << clearance << " m from it < radius "
+        << config_.robot_radius << " m)";
+    return out.str();
+  }
+  return "";
+}
+
+RequestResult Simulator::failRobot(const std::string& robot, const std::string& mode)
+{
+  const long index = find(robot);
+  if (index < 0)
+  {
+    return refused("fail_robot: unknown robot '" + robot + "'");
+  }
+  const std::optional<FailMode> parsed = parseFailMode(mode);
+  if (!parsed)
+  {
+    return refused("fail_robot: unknown mode '" + mode + "' (expected 'stall' or 'remove')");
+  }
+  const auto i = static_cast<size_t>(index);
+  RobotState& r = robots_[i];
+  if (r.condition != RobotCondition::ACTIVE)
+  {
+    return refused("fail_robot: " + robot + " is already failed (" + conditionName(r.condition) +
+                   "); revive it first");
+  }
+  r.condition = *parsed == FailMode::STALL ? RobotCondition::STALLED : RobotCondition::REMOVED;
+  r.v = 0.0;
+  r.omega = 0.0;
+  r.command_v = 0.0;
+  r.command_omega = 0.0;
+  r.last_command_time = -1.0;
+  r.watchdog_stopped = true;
+  r.failed_at = time();
+  ++r.failures;
+  if (r.condition == RobotCondition::REMOVED)
+  {
+    // Out of the world: its contacts end (without a release distance: there is nothing left to touch).
+    r.in_contact = false;
+    wall_contacts_[i] = 0;
+    for (size_t j = 0; j < robots_.size(); ++j)
+    {
+      robot_contacts_[std::min(i, j)][std::max(i, j)] = 0;
+    }
+  }
+  std::ostringstream out;
+  out << robot << " " << conditionName(r.condition) << " at t = " << time() << " s at " << poseText(r.ground_truth)
+      << (r.condition == RobotCondition::STALLED ? " (an obstacle; its topics are silent)" :
+                                                   " (out of the world; its topics are silent)");
+  return {true, out.str()};
+}
+
+RequestResult Simulator::reviveRobot(const std::string& robot, const std::vector<double>& pose)
+{
+  const long index = find(robot);
+  if (index < 0)
+  {
+    return refused("revive_robot: unknown robot '" + robot + "'");
+  }
+  const auto i = static_cast<size_t>(index);
+  RobotState& r = robots_[i];
+  if (r.condition == RobotCondition::ACTIVE)
+  {
+    return refused("revive_robot: " + robot + " is not failed");
+  }
+  if (!pose.empty() && pose.size() != 3)
+  {
+    return refused("revive_robot: pose must be empty (where it failed) or [x, y, theta], got " +
+                   std::to_string(pose.size()) + " numbers");
+  }
+  const bool in_place = pose.empty();
+  const Pose2D target = in_place ? r.ground_truth : Pose2D{pose[0], pose[1], pose[2]};
+  if (!finitePose(target))
+  {
+    return refused("revive_robot: pose " + poseText(target) + " is not finite");
+  }
+  // A stalled robot revived where it stands never left the world: nothing can have moved into it.
+  if (!(in_place && r.condition == RobotCondition::STALLED))
+  {
+    const std::string conflict = placementConflict(i, target);
+    if (!conflict.empty())
+    {
+      return refused("revive_robot: " + robot + " cannot come back at " + poseText(target) + ": " + conflict);
+    }
+  }
+  const RobotCondition was = r.condition;
+  r.condition = RobotCondition::ACTIVE;
+  r.v = 0.0;
+  r.omega = 0.0;
+  r.command_v = 0.0;
+  r.command_omega = 0.0;
+  r.last_command_time = -1.0;
+  r.watchdog_stopped = true;
+  if (!in_place)
+  {
+    r.ground_truth = {target.x, target.y, wrapAngle(target.theta)};
+    odometry_[i].setPose(relative(specs_[i].initial_pose, r.ground_truth));
+  }
+  std::ostringstream out;
+  out << robot << " revived (was " << conditionName(was) << ") at t = " << time() << " s at "
+      << poseText(r.ground_truth)
+      << (in_place ? " where it failed; odometry continues" : "; odometry moved to agree with map -> odom");
+  return {true, out.str()};
 }
 
 uint64_t Simulator::runUntil(double time)
@@ -230,6 +404,10 @@ void Simulator::step()
   {
     RobotState& r = robots_[i];
     before[i] = {r.ground_truth, odometry_[i].pose()};
+    if (r.condition != RobotCondition::ACTIVE)
+    {
+      continue;  // a failed robot does not move (and its watchdog does not count)
+    }
     double target_v = 0.0;
     double target_omega = 0.0;
     const bool fresh =
@@ -286,6 +464,10 @@ void Simulator::step()
     {
       for (size_t j = i + 1; j < n; ++j)
       {
+        if (!present(i) || !present(j))
+        {
+          continue;  // a removed robot is out of the world
+        }
         const Pose2D& a = robots_[i].ground_truth;
         const Pose2D& b = robots_[j].ground_truth;
         const double distance = std::hypot(a.x - b.x, a.y - b.y);
@@ -308,9 +490,9 @@ void Simulator::step()
     {
       for (size_t i = 0; i < n; ++i)
       {
-        if (reverted[i])
+        if (reverted[i] || !active(i))
         {
-          continue;
+          continue;  // a failed robot does not move toward a wall
         }
         const double clearance = wallClearance(robots_[i].ground_truth);
         if (clearance < config_.robot_radius && clearance < wallClearance(before[i].ground_truth) - 1e-12)
@@ -330,6 +512,10 @@ void Simulator::step()
   constexpr double CONTACT_RELEASE = 0.02;  // m
   for (size_t i = 0; i < n; ++i)
   {
+    if (!present(i))
+    {
+      continue;  // contacts were cleared when it was removed
+    }
     const bool wall_now = wall_touch[i] || (wall_contacts_[i] && wallClearance(robots_[i].ground_truth) <
                                                                      config_.robot_radius + CONTACT_RELEASE);
     if (wall_touch[i] && !wall_contacts_[i])
@@ -345,6 +531,10 @@ void Simulator::step()
   {
     for (size_t j = i + 1; j < n; ++j)
     {
+      if (!present(i) || !present(j))
+      {
+        continue;
+      }
       const bool pair_now =
           pair_touch[i][j] || (robot_contacts_[i][j] && distance2d(robots_[i].ground_truth, robots_[j].ground_truth) <
                                                             contact_distance + CONTACT_RELEASE);
@@ -367,6 +557,10 @@ void Simulator::step()
   {
     for (RobotState& r : robots_)
     {
+      if (r.condition != RobotCondition::ACTIVE)
+      {
+        continue;  // a failed robot does not move: its closest approach so far stands
+      }
       const double centre =
           world_->nearestObstacle(r.ground_truth.x, r.ground_truth.y, config_.robot_radius + WALL_CLEARANCE_REACH);
       r.closest_wall = std::min(r.closest_wall, centre - config_.robot_radius);
@@ -390,10 +584,16 @@ void Simulator::fireSonars()
   {
     if (!discs_ready)
     {
+      // Stalled robots are obstacles the others' sonar sees; removed ones are not in the world.
       discs_scratch_.clear();
-      for (const auto& r : robots_)
+      disc_of_robot_.assign(robots_.size(), SIZE_MAX);
+      for (size_t i = 0; i < robots_.size(); ++i)
       {
-        discs_scratch_.push_back({r.ground_truth.x, r.ground_truth.y, config_.robot_radius});
+        if (present(i))
+        {
+          disc_of_robot_[i] = discs_scratch_.size();
+          discs_scratch_.push_back({robots_[i].ground_truth.x, robots_[i].ground_truth.y, config_.robot_radius});
+        }
       }
       discs_ready = true;
     }
@@ -402,11 +602,15 @@ void Simulator::fireSonars()
     const int count = sonar.sequential ? 1 : AMIGOBOT_SONAR_COUNT;
     for (size_t i = 0; i < robots_.size(); ++i)
     {
+      if (!active(i))
+      {
+        continue;  // a failed robot's sonar is silent (the firing schedule runs on: a revived robot is in step)
+      }
       for (int k = first; k < first + count; ++k)
       {
         const int transducer = sonar.firing_order[k];
         const Pose2D sensor = compose(robots_[i].ground_truth, sonar.transducers[transducer]);
-        double range = sonarEcho(*world_, discs_scratch_, i, sensor, sonar);
+        double range = sonarEcho(*world_, discs_scratch_, disc_of_robot_[i], sensor, sonar);
         if (std::isfinite(range) && sonar.range_noise_std > 0.0)
         {
           range =

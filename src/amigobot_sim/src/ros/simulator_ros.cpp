@@ -622,11 +622,67 @@ void SimulatorRos::advertise()
   reset_srv_ = pnh_.advertiseService("reset", &SimulatorRos::onReset, this);
   set_pose_srv_ = pnh_.advertiseService("set_pose", &SimulatorRos::onSetPose, this);
   step_srv_ = pnh_.advertiseService("step", &SimulatorRos::onStep, this);
+  fail_robot_srv_ = pnh_.advertiseService("fail_robot", &SimulatorRos::onFailRobot, this);
+  revive_robot_srv_ = pnh_.advertiseService("revive_robot", &SimulatorRos::onReviveRobot, this);
+}
+
+bool SimulatorRos::onFailRobot(FailRobot::Request& req, FailRobot::Response& res)
+{
+  StepLock::CallbackLock lock(lock_);
+  const RequestResult result = sim_->failRobot(req.robot, req.mode);
+  res.success = result.success;
+  res.message = result.message;
+  if (result.success)
+  {
+    ROS_WARN("amigobot_sim: %s", res.message.c_str());
+  }
+  else
+  {
+    ROS_ERROR("amigobot_sim: refused: %s", res.message.c_str());
+  }
+  return true;
+}
+
+bool SimulatorRos::onReviveRobot(ReviveRobot::Request& req, ReviveRobot::Response& res)
+{
+  StepLock::CallbackLock lock(lock_);
+  const RequestResult result = sim_->reviveRobot(req.robot, req.pose);
+  res.success = result.success;
+  res.message = result.message;
+  if (result.success)
+  {
+    ROS_INFO("amigobot_sim: %s", res.message.c_str());
+  }
+  else
+  {
+    ROS_ERROR("amigobot_sim: refused: %s", res.message.c_str());
+  }
+  return true;
+}
+
+std::vector<std::string> SimulatorRos::activeRobotNames() const
+{
+  std::vector<std::string> names;
+  for (size_t i = 0; i < io_.size(); ++i)
+  {
+    if (sim_->active(i))
+    {
+      names.push_back(io_[i].name);
+    }
+  }
+  return names;
 }
 
 bool SimulatorRos::onEnableMotors(size_t robot, std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res)
 {
   StepLock::CallbackLock lock(lock_);
+  if (!sim_->active(robot))
+  {
+    res.success = false;
+    res.message = io_[robot].name + " is " + conditionName(sim_->condition(robot)) + " (~fail_robot): revive it first";
+    ROS_ERROR("amigobot_sim: enable_motors refused: %s", res.message.c_str());
+    return true;
+  }
   sim_->setMotorsEnabled(robot, req.data);
   res.success = true;
   res.message = io_[robot].name + (req.data ? ": motors enabled" : ": motors disabled");
@@ -651,6 +707,12 @@ bool SimulatorRos::onSetPose(SetPose::Request& req, SetPose::Response& res)
   {
     res.success = false;
     res.message = "unknown robot '" + req.robot + "'";
+  }
+  else if (!sim_->active(static_cast<size_t>(index)))
+  {
+    res.success = false;
+    res.message = req.robot + " is " + conditionName(sim_->condition(static_cast<size_t>(index))) +
+                  " (~fail_robot): revive it, with a pose if need be (~revive_robot)";
   }
   else if (!sim_->setPose(static_cast<size_t>(index), {req.x, req.y, req.theta}))
   {
@@ -844,21 +906,31 @@ bool SimulatorRos::waitForStart()
   using Clock = std::chrono::steady_clock;
   if (options_.start.start_paused)
   {
-    std::vector<std::string> names;
-    for (const RobotIo& io : io_)
-    {
-      names.push_back(io.name);
-    }
-    std::vector<SubscriberRequirement> requirements = expandRequirements(options_.start, names);
+    // The requirements of the robots not failed: a robot failed while the clock is held (by ~fail_robot, which
+    // is served during the wait) publishes nothing, so nobody needs to listen to it, and per_robot counts only
+    // the others; revived before the start, it is waited for again.
+    std::vector<std::string> active_names;
     std::vector<std::string> topics;
     std::string listing;
-    for (SubscriberRequirement& requirement : requirements)
-    {
-      requirement.topic = nh_.resolveName(requirement.topic);
-      topics.push_back(requirement.topic);
-      listing += (listing.empty() ? "" : ", ") + requirement.topic + " " + std::to_string(requirement.minimum);
-    }
-    StartGate gate(std::move(requirements), options_.start.start_timeout, options_.start.report_period);
+    auto requirementsNow = [&]() {
+      std::vector<SubscriberRequirement> requirements;
+      {
+        StepLock::CallbackLock lock(lock_);
+        active_names = activeRobotNames();
+      }
+      requirements = expandRequirements(options_.start, active_names);
+      topics.clear();
+      listing.clear();
+      for (SubscriberRequirement& requirement : requirements)
+      {
+        requirement.topic = nh_.resolveName(requirement.topic);
+        topics.push_back(requirement.topic);
+        listing += (listing.empty() ? "" : ", ") + requirement.topic + " " + std::to_string(requirement.minimum);
+      }
+      return requirements;
+    };
+    StartGate gate(requirementsNow(), options_.start.start_timeout, options_.start.report_period);
+    std::vector<std::string> waited_for = active_names;
     ROS_INFO("amigobot_sim: start paused: /clock held at 0 until these topics have connected subscribers: %s",
              listing.c_str());
     const Clock::time_point began = Clock::now();
@@ -870,6 +942,13 @@ bool SimulatorRos::waitForStart()
         return false;
       }
       publishClock();  // at 0: nodes that wait for a valid time see that time is simulated
+      gate.setRequirements(requirementsNow());
+      if (active_names != waited_for)
+      {
+        waited_for = active_names;
+        ROS_INFO("amigobot_sim: start paused: a robot was failed or revived; now waiting for: %s",
+                 listing.empty() ? "nothing" : listing.c_str());
+      }
       const double elapsed = std::chrono::duration<double>(Clock::now() - began).count();
       std::string report;
       const StartGate::Verdict verdict = gate.update(elapsed, countSubscribers(topics), report);
@@ -1064,6 +1143,10 @@ void SimulatorRos::publishStates()
   for (size_t i = 0; i < io_.size(); ++i)
   {
     RobotIo& io = io_[i];
+    if (!sim_->active(i))
+    {
+      continue;  // a failed robot is silent: no odom, ground truth or tf (its last transform stays as it was)
+    }
     const RobotState& state = sim_->state(i);
     const Odometry& odometry = sim_->odometry(i);
     const Pose2D& odom_pose = odometry.pose();
@@ -1103,7 +1186,30 @@ void SimulatorRos::publishStates()
   }
   if (tf_pub_.wanted())
   {
-    tf_pub_.pub.publish(transforms_);
+    bool all_active = true;
+    for (size_t i = 0; i < io_.size(); ++i)
+    {
+      all_active = all_active && sim_->active(i);
+    }
+    if (all_active)
+    {
+      tf_pub_.pub.publish(transforms_);
+    }
+    else
+    {
+      tf2_msgs::TFMessage active;
+      for (size_t i = 0; i < io_.size(); ++i)
+      {
+        if (sim_->active(i))
+        {
+          active.transforms.push_back(transforms_.transforms[i]);
+        }
+      }
+      if (!active.transforms.empty())
+      {
+        tf_pub_.pub.publish(active);
+      }
+    }
   }
 }
 
@@ -1174,7 +1280,13 @@ void SimulatorRos::publishDiagnostics()
     status.hardware_id = io_[i].name;
     status.level = diagnostic_msgs::DiagnosticStatus::OK;
     status.message = "ok";
-    if (state.in_contact)
+    if (state.condition != RobotCondition::ACTIVE)
+    {
+      status.level = diagnostic_msgs::DiagnosticStatus::ERROR;
+      status.message = std::string("failed (") + conditionName(state.condition) + " by ~fail_robot at t = " +
+                       str(state.failed_at) + " s): its topics are silent";
+    }
+    else if (state.in_contact)
     {
       status.level = diagnostic_msgs::DiagnosticStatus::ERROR;
       status.message = "in contact (stalled)";
@@ -1199,6 +1311,8 @@ void SimulatorRos::publishDiagnostics()
     status.values.push_back(keyValue("watchdog_stops", str(state.watchdog_stops)));
     status.values.push_back(keyValue("rejected_commands", str(state.rejected_commands)));
     status.values.push_back(keyValue("motors_enabled", state.motors_enabled ? "true" : "false"));
+    status.values.push_back(keyValue("condition", conditionName(state.condition)));
+    status.values.push_back(keyValue("failures", str(state.failures)));
     status.values.push_back(keyValue("linear_velocity", str(state.v)));
     status.values.push_back(keyValue("angular_velocity", str(state.omega)));
     array.status.push_back(status);

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <amigobot_sim/FailRobot.h>
+#include <amigobot_sim/ReviveRobot.h>
 #include <amigobot_sim/SetPose.h>
 #include <amigobot_sim/Step.h>
 #include <geometry_msgs/Twist.h>
@@ -110,6 +112,10 @@ private:
   bool onReset(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
   bool onSetPose(SetPose::Request& req, SetPose::Response& res);
   bool onStep(Step::Request& req, Step::Response& res);
+  bool onFailRobot(FailRobot::Request& req, FailRobot::Response& res);
+  bool onReviveRobot(ReviveRobot::Request& req, ReviveRobot::Response& res);
+  /// Names of the robots that are not failed (the ones whose topics the start-paused wait counts).
+  std::vector<std::string> activeRobotNames() const;
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
@@ -128,6 +134,8 @@ private:
   ros::ServiceServer reset_srv_;
   ros::ServiceServer set_pose_srv_;
   ros::ServiceServer step_srv_;
+  ros::ServiceServer fail_robot_srv_;
+  ros::ServiceServer revive_robot_srv_;
   CountedPublisher tf_pub_;  ///< /tf (what tf2_ros::TransformBroadcaster does, plus the subscriber count)
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
   tf2_msgs::TFMessage transforms_;
