@@ -35,11 +35,11 @@ struct RobotWatch
   void watchTruth()
   {
     ros::NodeHandle nh;
-    truth_sub = nh.subscribe<nav_msgs::Odometry>(name + "/ground_truth", 100,
-                                                 [this](const nav_msgs::Odometry::ConstPtr& m) {
-                                                   truth = m;
-                                                   ++truth_count;
-                                                 });
+    truth_sub =
+        nh.subscribe<nav_msgs::Odometry>(name + "/ground_truth", 100, [this](const nav_msgs::Odometry::ConstPtr& m) {
+          truth = m;
+          ++truth_count;
+        });
   }
   void watchAll()
   {
@@ -54,11 +54,11 @@ struct RobotWatch
     });
     for (int k = 0; k < 8; ++k)
     {
-      sonar_subs.push_back(nh.subscribe<sensor_msgs::Range>(
-          name + "/sonar/" + std::to_string(k), 100, [this, k](const sensor_msgs::Range::ConstPtr& m) {
-            sonar[k] = m;
-            ++sonar_count;
-          }));
+      sonar_subs.push_back(nh.subscribe<sensor_msgs::Range>(name + "/sonar/" + std::to_string(k), 100,
+                                                            [this, k](const sensor_msgs::Range::ConstPtr& m) {
+                                                              sonar[k] = m;
+                                                              ++sonar_count;
+                                                            }));
     }
     tf_sub = nh.subscribe<tf2_msgs::TFMessage>("/tf", 100, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
       for (const auto& t : m->transforms)

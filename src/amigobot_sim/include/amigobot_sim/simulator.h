@@ -197,8 +197,8 @@ private:
   uint64_t next_sonar_slot_{0};
   std::vector<SonarReading> sonar_readings_;
   std::vector<CollisionEvent> new_collisions_;
-  std::vector<Disc> discs_scratch_;        ///< the discs of the robots in the world
-  std::vector<size_t> disc_of_robot_;       ///< robot -> its index in discs_scratch_ (SIZE_MAX: removed)
+  std::vector<Disc> discs_scratch_;    ///< the discs of the robots in the world
+  std::vector<size_t> disc_of_robot_;  ///< robot -> its index in discs_scratch_ (SIZE_MAX: removed)
   uint64_t collision_count_{0};
 };
 

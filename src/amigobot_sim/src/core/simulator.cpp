@@ -259,8 +259,8 @@ std::string Simulator::placementConflict(size_t robot, const Pose2D& pose) const
     if (gap < contact_distance)
     {
       std::ostringstream out;
-      out << "it would overlap " << specs_[j].name << " (" << conditionName(robots_[j].condition) << ", centres "
-          << gap << " m apart < " << contact_distance << " m)";
+      out << "it would overlap " << specs_[j].name << " (" << conditionName(robots_[j].condition) << ", centres " << gap
+          << " m apart < " << contact_distance << " m)";
       return out.str();
     }
   }
@@ -291,8 +291,7 @@ RequestResult Simulator::failRobot(const std::string& robot, const std::string& 
   RobotState& r = robots_[i];
   if (r.condition != RobotCondition::ACTIVE)
   {
-    return refused("fail_robot: " + robot + " is already failed (" + conditionName(r.condition) +
-                   "); revive it first");
+    return refused("fail_robot: " + robot + " is already failed (" + conditionName(r.condition) + "); revive it first");
   }
   r.condition = *parsed == FailMode::STALL ? RobotCondition::STALLED : RobotCondition::REMOVED;
   r.v = 0.0;

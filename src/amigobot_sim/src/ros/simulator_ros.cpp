@@ -1271,6 +1271,12 @@ void SimulatorRos::publishDiagnostics()
       keyValue("requested_rate_factor", options_.lockstep ? "lockstep" : str(options_.rate_factor)));
   global.values.push_back(keyValue("collisions", str(sim_->collisionCount())));
   global.values.push_back(keyValue("robots", str(sim_->robotCount())));
+  size_t failed = 0;
+  for (size_t i = 0; i < sim_->robotCount(); ++i)
+  {
+    failed += sim_->active(i) ? 0 : 1;
+  }
+  global.values.push_back(keyValue("failed_robots", str(failed)));
   array.status.push_back(global);
   for (size_t i = 0; i < io_.size(); ++i)
   {
@@ -1283,8 +1289,8 @@ void SimulatorRos::publishDiagnostics()
     if (state.condition != RobotCondition::ACTIVE)
     {
       status.level = diagnostic_msgs::DiagnosticStatus::ERROR;
-      status.message = std::string("failed (") + conditionName(state.condition) + " by ~fail_robot at t = " +
-                       str(state.failed_at) + " s): its topics are silent";
+      status.message = std::string("failed (") + conditionName(state.condition) +
+                       " by ~fail_robot at t = " + str(state.failed_at) + " s): its topics are silent";
     }
     else if (state.in_contact)
     {
