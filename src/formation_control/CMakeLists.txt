@@ -89,7 +89,8 @@ install(TARGETS bench_design_load bench_step_cost centralized_controller ${PROJE
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES bench/latency.launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bench)
-catkin_install_python(PROGRAMS bench/measure_rtf.py bench/perturbation_benchmark.py scripts/fleet_launch
+catkin_install_python(PROGRAMS bench/measure_rtf.py bench/perturbation_benchmark.py bench/fleet_benchmark.py
+  scripts/fleet_launch
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

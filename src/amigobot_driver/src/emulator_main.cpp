@@ -78,6 +78,12 @@ struct StateReporter
   int socket_fd = -1;
   sockaddr_in destination{};
 
+  StateReporter() = default;
+  StateReporter(const StateReporter&) = delete;  // owns the socket
+  StateReporter& operator=(const StateReporter&) = delete;
+  StateReporter(StateReporter&&) = delete;
+  StateReporter& operator=(StateReporter&&) = delete;
+
   bool open(const std::string& host_port)
   {
     const size_t colon = host_port.rfind(':');
