@@ -178,6 +178,7 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   cmd.linear.x = step.applied.linear;
   cmd.angular.z = step.applied.angular;
   cmd_pub_.publish(cmd);
+  flushPendingState();  // the layer never answered the last step: its state goes out as commanded
   awaiting_applied_ = static_cast<bool>(applied_sub_);  // the safety layer answers this step with what it applied
   publishState(msg->header.stamp, y, step);
   reportStatus();
@@ -210,6 +211,7 @@ void ObserverControllerRos::stop(const std::string& why)
   }
   running_ = false;
   awaiting_applied_ = false;
+  flushPendingState();
   status_ = why;
   tracker_->reset();  // the next valid broadcast starts a new run
   controller_->reset();
@@ -225,8 +227,26 @@ void ObserverControllerRos::onApplied(const geometry_msgs::Twist::ConstPtr& msg)
   if (awaiting_applied_ && running_)
   {
     controller_->correctApplied({msg->linear.x, msg->angular.z});
+    if (pending_state_)
+    {
+      // observer_state reports what reached cmd_vel (and the observer integrates), not the controller's command.
+      pending_state_->safety_limited =
+          pending_state_->applied.linear.x != msg->linear.x || pending_state_->applied.angular.z != msg->angular.z;
+      pending_state_->applied.linear.x = msg->linear.x;
+      pending_state_->applied.angular.z = msg->angular.z;
+    }
   }
   awaiting_applied_ = false;
+  flushPendingState();
+}
+
+void ObserverControllerRos::flushPendingState()
+{
+  if (pending_state_)
+  {
+    state_pub_.publish(pending_state_);
+    pending_state_.reset();
+  }
 }
 
 void ObserverControllerRos::publishState(const ros::Time& stamp, const Vector& y, const ControllerStep& step)
@@ -248,6 +268,11 @@ void ObserverControllerRos::publishState(const ros::Time& stamp, const Vector& y
   state->applied.angular.z = step.applied.angular;
   state->saturated = step.saturated;
   state->event_id = last_event_id_;
+  if (awaiting_applied_)
+  {
+    pending_state_ = state;  // published when the safety layer says what it applied (onApplied)
+    return;
+  }
   state_pub_.publish(state);
 }
 

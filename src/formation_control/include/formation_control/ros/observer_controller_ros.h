@@ -3,6 +3,7 @@
 #ifndef FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H
 #define FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H
 
+#include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
 #include "formation_control/broadcast_tracker.h"
 #include "formation_control/observer_controller.h"
@@ -35,7 +36,9 @@ private:
   /// Zero command, observer forgotten (re-initialised on resume), status and diagnostics say why.
   void stop(const std::string& why);
   bool mapHeading(double* theta);
+  /// With the safety layer, the state of a step waits for the layer's answer (what it applied).
   void publishState(const ros::Time& stamp, const Vector& y, const ControllerStep& step);
+  void flushPendingState();
   void reportStatus();
 
   ros::NodeHandle nh_;
@@ -72,6 +75,7 @@ private:
   void onApplied(const geometry_msgs::Twist::ConstPtr& msg);
   ros::Subscriber applied_sub_;
   bool awaiting_applied_ = false;
+  ObserverState::Ptr pending_state_;  ///< the last step's state until the safety layer's answer
 };
 
 }  // namespace formation_control
