@@ -54,7 +54,7 @@ status=$?
 report catkin_lint "catkin_lint clean" cat
 # clang-tidy on the ROS-free cores (the libraries that must build and test without ROS).
 mapfile -t cores < <(git ls-files -co --exclude-standard 'src/formation_design/src/*.cpp' 'src/observer_design/src/*.cpp' \
-  'src/formation_control/src/core/*.cpp' 'src/amigobot_sim/src/core/*.cpp' 'src/amigobot_driver/src/*.cpp' ':!:src/amigobot_driver/src/ros/*' | sort -u)
+  'src/formation_control/src/core/*.cpp' 'src/formation_supervisor/src/*.cpp' 'src/amigobot_sim/src/core/*.cpp' 'src/amigobot_driver/src/*.cpp' ':!:src/amigobot_driver/src/ros/*' | sort -u)
 if [ ! -f build/compile_commands.json ]; then
   echo "lint: clang-tidy needs build/compile_commands.json (build the workspace first)" >"$log"
   status=1
