@@ -149,7 +149,7 @@ RedesignResult redesignFor(const observer_design::FormationSpec& spec, const std
 }
 
 Redesigner::Redesigner(observer_design::FormationSpec spec, RedesignOptions options)
-  : spec_(std::move(spec)), options_(std::move(options)), next_version_(options_.first_version)
+  : spec_(std::move(spec)), options_(options), next_version_(options_.first_version)
 {}
 
 RedesignResult Redesigner::redesign(const std::vector<std::string>& active)

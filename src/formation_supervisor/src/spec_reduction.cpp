@@ -266,13 +266,19 @@ SpecReduction reduceSpec(const FormationSpec& spec, const std::vector<std::strin
     const auto it = std::find(spec.robots.begin(), spec.robots.end(), name);
     if (it == spec.robots.end())
     {
-      out.error = where + "unknown robot '" + name + "' (the spec's robots: " + joinNames(spec.robots) + ")";
+      out.error = where;
+      out.error += "unknown robot '";
+      out.error += name;
+      out.error += "' (the spec's robots: " + joinNames(spec.robots) + ")";
       return out;
     }
     const auto index = static_cast<size_t>(it - spec.robots.begin());
     if (chosen[index])
     {
-      out.error = where + "robot '" + name + "' is named twice";
+      out.error = where;
+      out.error += "robot '";
+      out.error += name;
+      out.error += "' is named twice";
       return out;
     }
     chosen[index] = true;
