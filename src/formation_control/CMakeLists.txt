@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs formation_design geometry_msgs message_generation nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs tf2 tf2_msgs tf2_ros
-  visualization_msgs)
+  topic_tools visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
@@ -18,7 +18,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
   CATKIN_DEPENDS diagnostic_msgs formation_design geometry_msgs message_runtime nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs tf2
-    tf2_msgs tf2_ros visualization_msgs
+    tf2_msgs tf2_ros topic_tools visualization_msgs
   DEPENDS EIGEN3 YAML_CPP
 )
 
@@ -29,10 +29,11 @@ include_directories(include ${catkin_INCLUDE_DIRS})
 include_directories(SYSTEM ${EIGEN3_INCLUDE_DIR})
 
 # ROS-free core: design file, platoon functions, schedule geometry, observer controller, centralised law, the
-# broadcast protocol (encoder and tracker), parameter rules.
+# broadcast protocol (encoder and tracker), parameter rules, the wireless link model.
 add_library(${PROJECT_NAME}_core
   src/core/broadcast_tracker.cpp
   src/core/design.cpp
+  src/core/link_model.cpp
   src/core/observer_controller.cpp
   src/core/parameter_rules.cpp
   src/core/platoon_broadcast.cpp
@@ -42,11 +43,12 @@ add_library(${PROJECT_NAME}_core
 target_link_libraries(${PROJECT_NAME}_core ${formation_design_LIBRARIES} yaml-cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
 
-# Thin ROS shell: the five components, as nodelets (one library) and as nodes (one small main each).
+# Thin ROS shell: the six components, as nodelets (one library) and as nodes (one small main each).
 add_library(${PROJECT_NAME}_ros
   src/ros/centralized_controller_ros.cpp
   src/ros/common.cpp
   src/ros/formation_sequencer.cpp
+  src/ros/link_emulator.cpp
   src/ros/nodelets.cpp
   src/ros/observer_controller_ros.cpp
   src/ros/platoon_broadcaster.cpp
@@ -56,7 +58,7 @@ target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIE
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 target_compile_options(${PROJECT_NAME}_ros PRIVATE ${FC_WARNINGS})
 
-set(FC_NODES centralized_controller formation_sequencer observer_controller platoon_broadcaster spawn_controllers)
+set(FC_NODES centralized_controller formation_sequencer link_emulator observer_controller platoon_broadcaster spawn_controllers)
 foreach(node ${FC_NODES})
   add_executable(${node} src/nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
@@ -81,7 +83,7 @@ add_dependencies(${PROJECT_NAME}_bench ${${PROJECT_NAME}_EXPORTED_TARGETS} ${cat
 target_compile_options(${PROJECT_NAME}_bench PRIVATE ${FC_WARNINGS})
 
 install(TARGETS bench_design_load bench_step_cost centralized_controller ${PROJECT_NAME}_bench ${PROJECT_NAME}_core ${PROJECT_NAME}_ros formation_sequencer
-  observer_controller platoon_broadcaster spawn_controllers
+  link_emulator observer_controller platoon_broadcaster spawn_controllers
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -97,7 +99,7 @@ install(PROGRAMS bench/bench_system.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINAT
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_${PROJECT_NAME}_core test/unit/test_broadcast.cpp test/unit/test_controller.cpp
-                   test/unit/test_design.cpp test/unit/test_safety_layer.cpp)
+                   test/unit/test_design.cpp test/unit/test_link_model.cpp test/unit/test_safety_layer.cpp)
   target_link_libraries(test_${PROJECT_NAME}_core ${PROJECT_NAME}_core)
   target_compile_definitions(test_${PROJECT_NAME}_core PRIVATE FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures")
   target_compile_options(test_${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})

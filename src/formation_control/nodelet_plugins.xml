@@ -20,6 +20,10 @@
          base_class_type="nodelet::Nodelet">
     <description>One robot's sonar safety layer: the controller's demand and the robot's sonar to cmd_vel.</description>
   </class>
+  <class name="formation_control/LinkEmulator" type="formation_control::LinkEmulatorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>A lossy wireless link: in (any type) to out with delay, jitter, loss, reordering and outages.</description>
+  </class>
 </library>
 <library path="lib/libformation_control_bench">
   <class name="formation_control/LatencyProbe" type="formation_control::LatencyProbeNodelet"

@@ -29,6 +29,7 @@
   <depend>tf2</depend>
   <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>
+  <depend>topic_tools</depend>
   <depend>visualization_msgs</depend>
 
   <exec_depend>rosbag</exec_depend>

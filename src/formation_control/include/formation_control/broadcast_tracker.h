@@ -27,7 +27,7 @@ struct BroadcastDecision
   /// use, not initialise: the jump of S (size n) the wraps and events since the last used broadcast caused; the
   /// observer shifts by L times it.
   Vector state_jump;
-  double dt = 0.0;          ///< use: the control step [s] to integrate over
+  double dt = 0.0;  ///< use: the true time [s] since the last used broadcast (stamp difference); first: the period
   uint32_t missed = 0;      ///< use: broadcasts missed since the last used one (their jumps are in state_jump)
   uint32_t new_events = 0;  ///< use: schedule events since the last used broadcast
 };
@@ -35,7 +35,7 @@ struct BroadcastDecision
 class BroadcastTracker
 {
 public:
-  /// period: the nominal control period [s] (the first step's dt; a step is at most 2 periods long);
+  /// period: the nominal control period [s] (the first step's dt; later ones are the stamp differences);
   /// timeout: the broadcast age [s] at which the robots stop.
   BroadcastTracker(const Design& design, double period, double timeout);
 

@@ -75,8 +75,18 @@ public:
   void reset();
   bool initialized() const { return initialized_; }
 
-  /// One control period of dt [s] > 0 with y = [theta_bar_i; h] (size 1 + k, finite; the caller checks).
+  /// One control step with y = [theta_bar_i; h] (size 1 + k, finite; the caller checks): the command from z and y,
+  /// its acceleration limited against the last command over dt [s] > 0 (the time since it), then z integrated over
+  /// dt with this step's input and y held (exact ZOH), as the prediction of z at the next step; if the next step
+  /// comes after another time, retimeLastStep corrects the prediction.
   ControllerStep step(const Vector& y, double dt);
+
+  /// The last step's input and measurement were held for `elapsed` [s] (the true time since that step, e.g. a
+  /// broadcast lost or late), not the dt that step predicted with: integrates z over the difference with the same
+  /// held input and y (backwards if shorter). The ZOH is exact for any interval, so z is then the exact
+  /// integration over the true intervals and no sub-stepping is needed. Call once, before the jumps and setMode of
+  /// the step that follows; ignored before the first step, after reset(), or twice for one step.
+  void retimeLastStep(double elapsed);
 
   /// At a schedule event: shifts z by L times the jump of S the robot can infer, i.e. the broadcast's
   /// jump of h and its own heading jump (-heading_change [rad], the same for every robot).
@@ -131,8 +141,10 @@ private:
   int mode_ = 0;
   VelocityLimiter limiter_;
   ZohDiscretisation zoh_;
+  ZohDiscretisation retime_zoh_;  ///< over the last retime's difference of intervals
   Vector z_;
-  Vector forcing_;  ///< scratch, p
+  Vector forcing_;  ///< p: L B_i u_applied + G y of the last step (held until the next one)
+  bool retimable_ = false;  ///< a step was made whose interval retimeLastStep may still correct
   bool initialized_ = false;
 };
 

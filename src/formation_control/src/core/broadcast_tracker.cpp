@@ -1,6 +1,5 @@
 #include "formation_control/broadcast_tracker.h"
 
-#include <algorithm>
 #include <sstream>
 
 namespace formation_control
@@ -67,7 +66,9 @@ BroadcastDecision BroadcastTracker::offer(const PlatoonBroadcast& broadcast, dou
   }
   decision.action = BroadcastDecision::Action::USE;
   decision.state_jump = stateJumpBetween(design_, last_, broadcast);
-  decision.dt = std::min(since, 2.0 * period_);
+  // The true time since the last used broadcast: the observer integrates what was held over it (a lost broadcast
+  // makes it longer). It is bounded by the timeout: a broadcast older than that has stopped the robot above.
+  decision.dt = since;
   decision.missed = static_cast<uint32_t>(ahead - 1);
   decision.new_events = static_cast<uint32_t>(new_events);
   last_ = broadcast;

@@ -123,8 +123,10 @@ void ObserverController::activate(int mode)
   mode_ = mode;
   const int p = active().gains.order;
   zoh_ = ZohDiscretisation();
+  retime_zoh_ = ZohDiscretisation();
   z_ = Vector::Zero(p);
   forcing_ = Vector::Zero(p);
+  retimable_ = false;  // the forcing belonged to the other mode's observer
 }
 
 void ObserverController::setMode(int mode, const Vector& y)
@@ -151,6 +153,28 @@ void ObserverController::setMode(int mode, const Vector& y)
 void ObserverController::reset()
 {
   initialized_ = false;
+  retimable_ = false;
+}
+
+void ObserverController::retimeLastStep(double elapsed)
+{
+  if (!initialized_ || !retimable_ || order() == 0 || !std::isfinite(elapsed) || elapsed <= 0.0)
+  {
+    return;
+  }
+  retimable_ = false;
+  const double difference = elapsed - zoh_.dt;
+  if (std::abs(difference) <= 1e-9 * elapsed)
+  {
+    return;  // the interval predicted was the true one (the usual case: no broadcast lost)
+  }
+  // z(t + elapsed) = Phi(elapsed - dt) z(t + dt) + Gamma(elapsed - dt) w for the held forcing w: the flow of a
+  // constant input composes, so this equals one exact step over `elapsed`.
+  if (retime_zoh_.dt != difference)
+  {
+    retime_zoh_.compute(active().gains.E, difference);
+  }
+  z_ = retime_zoh_.Ad * z_ + retime_zoh_.Gamma * forcing_;
 }
 
 ControllerStep ObserverController::step(const Vector& y, double dt)
@@ -180,6 +204,7 @@ ControllerStep ObserverController::step(const Vector& y, double dt)
     forcing_.noalias() = o.LB * u_applied;
     forcing_.noalias() += o.gains.G * y;
     z_ = zoh_.Ad * z_ + zoh_.Gamma * forcing_;
+    retimable_ = true;
   }
   return result;
 }
@@ -215,7 +240,9 @@ void ObserverController::correctApplied(const VelocityCommand& applied)
   if (order() > 0 && zoh_.dt > 0.0)
   {
     const Eigen::Vector2d du(applied.linear - integrated.linear, applied.angular - integrated.angular);
-    z_.noalias() += zoh_.Gamma * (active().LB * du);
+    const Vector forcing_change = active().LB * du;
+    z_.noalias() += zoh_.Gamma * forcing_change;
+    forcing_ += forcing_change;  // a retime of this step integrates what was applied too
   }
   limiter_.reset(applied);
 }

@@ -269,6 +269,46 @@ std::vector<double> ParameterReader::numbers(const std::string& name, const std:
   return values;
 }
 
+std::vector<std::vector<double>> ParameterReader::numberRows(const std::string& name, std::size_t width,
+                                                            const std::string& meaning)
+{
+  XmlRpc::XmlRpcValue raw;
+  if (!get(name, &raw))
+  {
+    return {};
+  }
+  const std::string rule =
+      "must be a list of lists of " + std::to_string(width) + " finite numbers " + meaning + " (e.g. [] for none)";
+  if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray)
+  {
+    fail(name, rule + ", got " + shown(raw));
+    return {};
+  }
+  std::vector<std::vector<double>> rows;
+  for (int i = 0; i < raw.size(); ++i)
+  {
+    XmlRpc::XmlRpcValue& row = raw[i];
+    if (row.getType() != XmlRpc::XmlRpcValue::TypeArray || static_cast<std::size_t>(row.size()) != width)
+    {
+      fail(name, rule + ", got " + shown(raw));
+      return {};
+    }
+    std::vector<double> values(width);
+    for (int j = 0; j < row.size(); ++j)
+    {
+      const std::optional<double> value = asNumber(row[j]);
+      if (!value || !std::isfinite(*value))
+      {
+        fail(name, rule + ", got " + shown(raw));
+        return {};
+      }
+      values[j] = *value;
+    }
+    rows.push_back(values);
+  }
+  return rows;
+}
+
 PlatoonBroadcast fromMessage(const PlatoonState& msg)
 {
   PlatoonBroadcast b;

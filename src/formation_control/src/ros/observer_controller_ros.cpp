@@ -159,7 +159,10 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   }
   else
   {
-    // Wraps and events since the last used broadcast, the missed ones included: z keeps tracking L S.
+    // The last step's command and measurement were held until this broadcast's stamp: integrate the true interval
+    // (longer than predicted after a lost broadcast). Then the wraps and events since the last used broadcast, the
+    // missed ones included: z keeps tracking L S.
+    controller_->retimeLastStep(decision.dt);
     controller_->applyStateJump(decision.state_jump);
     if (decision.missed > 0 && decision.new_events > 0)
     {

@@ -337,12 +337,29 @@ TEST(BroadcastTracker, InitialisesOnTheFirstBroadcastThenStepsByTheStampDifferen
   EXPECT_NEAR(d.dt, 0.04, 1e-12);
   EXPECT_EQ(d.missed, 0u);
   EXPECT_LT(d.state_jump.cwiseAbs().maxCoeff(), 1e-15);
-  b.sequence = 5;  // 3 and 4 lost, 0.5 s later: the step is capped at two periods
-  b.stamp += 0.25;
+  b.sequence = 5;  // 3 and 4 lost, 0.15 s later: the step is the true stamp difference, not a period
+  b.stamp += 0.15;
   d = tracker.offer(b, b.stamp);
   ASSERT_EQ(d.action, Action::USE);
   EXPECT_EQ(d.missed, 2u);
-  EXPECT_NEAR(d.dt, 2.0 * kPeriod, 1e-12);
+  EXPECT_NEAR(d.dt, 0.15, 1e-12);
+  // Received 50 ms late (a delayed link): dt is still the stamp difference, not the time between receptions.
+  b.sequence = 6;
+  b.stamp += 0.05;
+  d = tracker.offer(b, b.stamp + 0.05);
+  ASSERT_EQ(d.action, Action::USE);
+  EXPECT_NEAR(d.dt, 0.05, 1e-12);
+  // A gap just under the timeout is integrated whole; one whose broadcast arrives older than the timeout stops.
+  b.sequence = 7;
+  b.stamp += kTimeout - 0.01;
+  d = tracker.offer(b, b.stamp);
+  ASSERT_EQ(d.action, Action::USE);
+  EXPECT_NEAR(d.dt, kTimeout - 0.01, 1e-12);
+  b.sequence = 8;
+  b.stamp += kPeriod;
+  d = tracker.offer(b, b.stamp + kTimeout + 0.01);
+  EXPECT_EQ(d.action, Action::STOP);
+  EXPECT_NE(d.reason.find("stale"), std::string::npos) << d.reason;
 }
 
 TEST(BroadcastTracker, IgnoresDuplicatesAndReorderedBroadcasts)

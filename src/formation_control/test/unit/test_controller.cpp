@@ -349,5 +349,62 @@ TEST(ObserverController, ResetReinitialisesFromTheNextMeasurement)
   EXPECT_THROW(ObserverController(design, 2), std::invalid_argument);
 }
 
+TEST(ObserverController, ARetimedStepEqualsOneExactStepOverTheTrueInterval)
+{
+  // A broadcast lost (the hold was longer than predicted) and a shorter hold: retimeLastStep(elapsed) after a step
+  // predicted over dt gives the z of a step over `elapsed`, to round-off; the next command is the same too.
+  const Design design = paperDesign();
+  const Vector s = (Vector(4) << 0.01, -0.02, 0.03, -0.01).finished();  // small: no clamp is active
+  const Vector y = measurement(design, 0, s);
+  for (const auto& [predicted, elapsed] : {std::pair<double, double>{0.05, 0.2}, {0.2, 0.05}, {0.05, 0.05}})
+  {
+    ObserverController retimed(design, 0), reference(design, 0);
+    retimed.resetApplied({design.nominal_speed, 0.0});
+    reference.resetApplied({design.nominal_speed, 0.0});
+    const ControllerStep a = retimed.step(y, predicted);
+    const ControllerStep b = reference.step(y, elapsed);
+    ASSERT_FALSE(a.saturated);
+    ASSERT_FALSE(b.saturated);
+    retimed.retimeLastStep(elapsed);
+    EXPECT_NEAR((retimed.observerState() - reference.observerState()).norm(), 0.0, 1e-12)
+        << "predicted " << predicted << " s, held " << elapsed << " s";
+    const Vector y2 = measurement(design, 0, (Vector(4) << 0.02, -0.01, 0.01, 0.0).finished());
+    EXPECT_NEAR(retimed.step(y2, elapsed).applied.angular, reference.step(y2, elapsed).applied.angular, 1e-12);
+  }
+  // Without a retime the observer is off by the missing interval's integration: the test above can fail.
+  ObserverController unretimed(design, 0), reference(design, 0);
+  unretimed.step(y, 0.05);
+  reference.step(y, 0.2);
+  EXPECT_GT((unretimed.observerState() - reference.observerState()).norm(), 1e-4);
+}
+
+TEST(ObserverController, ARetimeIntegratesTheAppliedInputAndOnlyOncePerStep)
+{
+  const Design design = paperDesign();
+  const Vector s = (Vector(4) << 0.01, -0.02, 0.03, -0.01).finished();
+  const Vector y = measurement(design, 0, s);
+  ObserverController controller(design, 0);
+  controller.retimeLastStep(0.2);  // before the first step: nothing to retime
+  EXPECT_FALSE(controller.initialized());
+  controller.resetApplied({design.nominal_speed, 0.0});
+  controller.step(y, 0.05);
+  const Vector z0 = Vector::Constant(1, s(3));  // L pinv(C) y for this design (OneDiscreteStepMatches...)
+  const VelocityCommand applied{design.nominal_speed - 0.05, 0.02};  // what a safety layer sent instead
+  controller.correctApplied(applied);
+  controller.retimeLastStep(0.15);
+  const Vector once = controller.observerState();
+  controller.retimeLastStep(0.15);  // a second call for the same step is ignored
+  EXPECT_EQ((controller.observerState() - once).norm(), 0.0);
+  ZohDiscretisation zoh;
+  zoh.compute(design.observers[0].E, 0.15);
+  const ObserverGains& g = design.observers[0];
+  const Eigen::Vector2d u(applied.linear - design.nominal_speed, applied.angular);
+  const Vector expected = zoh.Ad * z0 + zoh.Gamma * (g.L * design.B[0] * u + g.G * y);
+  EXPECT_NEAR((once - expected).norm(), 0.0, 1e-12);
+  controller.reset();
+  controller.retimeLastStep(0.3);  // after a reset: ignored, the next step initialises
+  EXPECT_FALSE(controller.initialized());
+}
+
 }  // namespace
 }  // namespace formation_control

@@ -50,6 +50,8 @@ public:
   std::vector<double> numbers(const std::string& name, const std::vector<double>& default_value, std::size_t size,
                               const std::string& meaning);
 
+  /// A list of any length (none if unset) of lists of `width` finite numbers, e.g. [[start, duration], ...].
+  std::vector<std::vector<double>> numberRows(const std::string& name, std::size_t width, const std::string& meaning);
   /// Records that parameter `name` breaks `rule` ("must ..."); an empty rule is no problem.
   void fail(const std::string& name, const std::string& rule);
   /// Throws ConfigurationError listing every problem, one a line.
