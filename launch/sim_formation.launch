@@ -1,7 +1,9 @@
 <!-- A formation in simulation: designs the spec (or takes a design file), starts amigobot_sim with the spec's
      robots, initial poses, limits and world (scenario.world; world:= overrides it), the platoon broadcaster, one
      observer controller per robot (or the centralised baseline), one sonar safety layer per robot (safety:=true,
-     the default), the formation sequencer, and optionally rviz and a bag. Everything on sim time.
+     the default), the formation sequencer, optionally a lossy wireless link on the broadcast and on every cmd_vel
+     (link:=true, docs/link_emulator.md), and optionally rviz and a bag. Everything on sim time.
+       roslaunch launch/sim_formation.launch scenario:=switch3 link:=true link_delay:=0.05 link_jitter:=0.02 link_loss:=0.1
        roslaunch launch/sim_formation.launch scenario:=wedge3 mode:=decentralized rviz:=true
        roslaunch launch/sim_formation.launch spec:=/path/to/spec.yaml design:=/path/to/design.yaml -->
 <launch>
@@ -31,7 +33,23 @@
   <arg name="start_paused" default="true" doc="hold the clock at 0 until every node below listens"/>
   <arg name="start_timeout" default="0" doc="[s] wall to wait for them before giving up (the launch ends); 0: forever"/>
   <arg name="listeners" default="0" doc="other nodes to wait for that subscribe to every robot's ground_truth, cmd_vel,
-       observer_state and to the broadcast (a test's checker, a recorder)"/>
+       observer_state and to the broadcast (a test's checker, a recorder; with link:=true to /platoon/state_sent too)"/>
+  <!-- A wireless link (docs/link_emulator.md): a link_emulator between the broadcaster (which then publishes
+       /platoon/state_sent) and broadcast_topic, and, with link_cmd_vel, one per robot between its last layer (which
+       then publishes <robot>/cmd_vel_sent) and <robot>/cmd_vel. -->
+  <arg name="link" default="false" doc="put link emulators on the broadcast and (link_cmd_vel) on every cmd_vel"/>
+  <arg name="link_cmd_vel" default="$(arg link)" doc="with link: also on every robot's cmd_vel"/>
+  <arg name="link_delay" default="0.0" doc="[s] mean one-way delay of every link"/>
+  <arg name="link_jitter" default="0.0" doc="[s] standard deviation of the normal jitter (truncated at 0 delay)"/>
+  <arg name="link_loss" default="0.0" doc="probability that a message is lost"/>
+  <arg name="link_reorder" default="0.0" doc="probability that a message is held back link_reorder_delay"/>
+  <arg name="link_reorder_delay" default="0.0" doc="[s]"/>
+  <arg name="link_seed" default="1" doc="the broadcast link's seed; robot i's cmd_vel link (i from 0) uses seed + 1 + i"/>
+  <arg name="link_outages" default="[]" doc="the broadcast link's outages, [[start, duration], ...] in seconds
+       after its first message"/>
+  <arg name="link_cmd_vel_outages" default="[]" doc="every cmd_vel link's outages, as link_outages"/>
+  <arg name="link_on_broadcast" value="$(arg link)"/>
+  <arg name="link_on_cmd_vel" value="$(eval link and link_cmd_vel)"/>
   <!-- Fails at parse time with "... is not in list" for any other mode. -->
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
 
@@ -64,6 +82,10 @@
   <arg name="wait_relayed" value="$(eval int(listeners) if broadcast_topic != '/platoon/state' else 0)"/>
   <arg name="wait_tf" value="$(eval int(pose_source == 'tf'))"/>
   <arg name="wait_safety" value="$(eval int(safety))"/>
+  <!-- With the broadcast link the broadcaster publishes /platoon/state_sent (the link listens) and the link node
+       publishes broadcast_topic (advertised at its start, so it is counted as the broadcaster is without a link).
+       The cmd_vel links advertise <robot>/cmd_vel at their start and are in the controllers' manager. -->
+  <arg name="wait_link" value="$(eval int(link_on_broadcast) * (1 + int(listeners)))"/>
   <rosparam if="$(arg start_paused)" ns="/amigobot_sim" subst_value="true">
     start_paused: true
     start_timeout: $(arg start_timeout)
@@ -78,6 +100,7 @@
   <rosparam if="$(eval start_paused and not relayed)" ns="/amigobot_sim" subst_value="true">
     wait_for_subscribers:
       - {topic: /platoon/state, per_robot: $(arg wait_state_per_robot), fixed: $(arg wait_state_fixed)}
+      - {topic: /platoon/state_sent, fixed: $(arg wait_link)}
       - {topic: /tf, fixed: $(arg wait_tf)}
   </rosparam>
   <!-- A test relays the broadcast (broadcast_topic -> /platoon/state): its listeners take the broadcaster's topic. -->
@@ -85,6 +108,7 @@
     wait_for_subscribers:
       - {topic: /platoon/state, per_robot: $(arg wait_state_per_robot), fixed: $(arg wait_state_fixed)}
       - {topic: $(arg broadcast_topic), fixed: $(arg wait_relayed)}
+      - {topic: /platoon/state_sent, fixed: $(arg wait_link)}
       - {topic: /tf, fixed: $(arg wait_tf)}
   </rosparam>
   <include file="$(find amigobot_sim)/launch/amigobot_sim.launch">
@@ -104,7 +128,21 @@
     <param name="rate" value="$(arg rate)"/>
     <param name="timeout" value="$(arg timeout)"/>
     <param name="pose_source" value="$(arg pose_source)"/>
-    <param name="state_topic" value="$(arg broadcast_topic)"/>
+    <param name="state_topic" value="$(eval '/platoon/state_sent' if link_on_broadcast else broadcast_topic)"/>
+  </node>
+  <!-- The broadcast's link: its own process, as a radio between the central machine and the robots. -->
+  <node if="$(arg link_on_broadcast)" pkg="formation_control" type="link_emulator" name="link" ns="/platoon"
+        output="screen" required="true">
+    <remap from="/platoon/in" to="/platoon/state_sent"/>
+    <remap from="/platoon/out" to="$(arg broadcast_topic)"/>
+    <param name="type" value="formation_control/PlatoonState"/>
+    <param name="delay" value="$(arg link_delay)"/>
+    <param name="jitter" value="$(arg link_jitter)"/>
+    <param name="loss" value="$(arg link_loss)"/>
+    <param name="reorder" value="$(arg link_reorder)"/>
+    <param name="reorder_delay" value="$(arg link_reorder_delay)"/>
+    <param name="seed" value="$(arg link_seed)"/>
+    <rosparam param="outages" subst_value="true">$(arg link_outages)</rosparam>
   </node>
   <node pkg="nodelet" type="nodelet" name="formation_sequencer" output="screen" required="true"
         args="load formation_control/FormationSequencer $(arg manager) --no-bond">
@@ -113,13 +151,23 @@
   <!-- One observer controller per robot (decentralized) and one safety layer per robot (safety), all in the
        manager: spawn_controllers loads them from the design's robots. -->
   <arg name="spawn_observers" value="$(eval mode == 'decentralized' and spawn_controllers)"/>
-  <group if="$(eval spawn_observers or safety)">
+  <group if="$(eval spawn_observers or safety or link_on_cmd_vel)">
     <node pkg="formation_control" type="spawn_controllers" name="spawn_controllers" output="screen" required="true">
       <param name="manager" value="/$(arg manager)"/>
       <param name="rate" value="$(arg rate)"/>
       <param name="timeout" value="$(arg timeout)"/>
       <param name="controllers" value="$(arg spawn_observers)"/>
       <param name="safety" value="$(arg safety)"/>
+      <param name="link" value="$(arg link_on_cmd_vel)"/>
+      <rosparam if="$(arg link_on_cmd_vel)" ns="link_params" subst_value="true">
+        delay: $(arg link_delay)
+        jitter: $(arg link_jitter)
+        loss: $(arg link_loss)
+        reorder: $(arg link_reorder)
+        reorder_delay: $(arg link_reorder_delay)
+        seed: $(arg link_seed)
+        outages: $(arg link_cmd_vel_outages)
+      </rosparam>
     </node>
   </group>
   <group if="$(eval mode == 'centralized')">
@@ -129,6 +177,7 @@
       <param name="timeout" value="$(arg timeout)"/>
       <param if="$(arg safety)" name="command_topic" value="safety_demand"/>
       <param if="$(arg safety)" name="applied_topic" value="safety_applied"/>
+      <param if="$(eval link_on_cmd_vel and not safety)" name="command_topic" value="cmd_vel_sent"/>
     </node>
   </group>
 
@@ -137,5 +186,5 @@
        Not waited for: rosbag subscribes to regex matches only once the clock runs (it waits for a valid time);
        launch/main_job.launch records named topics and is waited for. -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|observer_state|safety_demand|safety_intervention_time)'"/>
+        args="-O $(arg bag) -e '/platoon/state|/platoon/state_sent|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|cmd_vel_sent|observer_state|safety_demand|safety_intervention_time)'"/>
 </launch>

@@ -195,6 +195,17 @@ if(CATKIN_ENABLE_TESTING)
                 tolerance:=1000 DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
+    # Over a lossy wireless link (50 ms mean delay, 20 ms jitter, 10 % loss on /platoon/state and every cmd_vel):
+    # converged within 1.5 x settle_time; a 1 s outage of the broadcast stops every robot within 0.5 s, and the
+    # formation recovers (docs/link_emulator.md).
+    foreach(spec switch3 room_track3)
+      foreach(mode centralized decentralized)
+        add_rostest(${FC_SYSTEM_TEST_DIR}/formation_link.test ARGS scenario:=${spec} mode:=${mode}
+                    DEPENDENCIES formation_checker link_emulator)
+      endforeach()
+    endforeach()
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation_link.test ARGS scenario:=wedge3 check:=outage outage_at:=40
+                DEPENDENCIES formation_checker link_emulator)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_kill.test DEPENDENCIES formation_checker)
     # fleet_launch's checks and the launch file it writes (roslaunch loads it; no robots).
     catkin_run_tests_target("python" "test_fleet_launch" "rosunit-test_fleet_launch.xml"

@@ -4,6 +4,10 @@
 // With ~safety, also one formation_control/SafetyLayer per robot as /<robot>/safety_layer (its parameters from
 // ~safety_params), loaded first, and the controllers send their demand to it (~controllers: false loads only the
 // layers, for the centralised baseline).
+// With ~link, also one formation_control/LinkEmulator per robot as /<robot>/cmd_vel_link between the robot's command
+// (the layer's, else the controller's, published on <robot>/cmd_vel_sent) and <robot>/cmd_vel, loaded first; its
+// parameters from ~link_params, its seed that seed + 1 + the robot's index (every robot's link draws its own
+// sequence, none the broadcast link's).
 #include "formation_control/design.h"
 #include "formation_control/ros/common.h"
 
@@ -17,8 +21,8 @@ int main(int argc, char** argv)
   ros::NodeHandle nh, pnh("~");
   formation_control::Design design;
   std::string manager, type;
-  bool controllers = true, safety = false;
-  XmlRpc::XmlRpcValue safety_params;
+  bool controllers = true, safety = false, link = false;
+  XmlRpc::XmlRpcValue safety_params, link_params;
   double rate = 20.0, timeout = 0.3, wait = 30.0;
   try
   {
@@ -35,12 +39,25 @@ int main(int argc, char** argv)
     type = params.text("type", "formation_control/ObserverController");
     controllers = params.boolean("controllers", true);
     safety = params.boolean("safety", false);
+    link = params.boolean("link", false);
     params.throwIfAnyProblem();
     if (pnh.hasParam("safety_params") &&
         (!pnh.getParam("safety_params", safety_params) || safety_params.getType() != XmlRpc::XmlRpcValue::TypeStruct))
     {
       throw formation_control::ConfigurationError("parameter " + pnh.resolveName("safety_params") +
                                                   " must be a dictionary of the safety layer's parameters");
+    }
+    if (pnh.hasParam("link_params") &&
+        (!pnh.getParam("link_params", link_params) || link_params.getType() != XmlRpc::XmlRpcValue::TypeStruct))
+    {
+      throw formation_control::ConfigurationError("parameter " + pnh.resolveName("link_params") +
+                                                  " must be a dictionary of the link emulator's parameters");
+    }
+    if (link_params.valid() && link_params.hasMember("seed") &&
+        link_params["seed"].getType() != XmlRpc::XmlRpcValue::TypeInt)
+    {
+      throw formation_control::ConfigurationError("parameter " + pnh.resolveName("link_params") +
+                                                  "/seed must be an integer");
     }
   }
   catch (const formation_control::ConfigurationError& e)
@@ -59,10 +76,16 @@ int main(int argc, char** argv)
     return 1;
   }
   std::vector<std::string> loaded;
-  const auto load_one = [&](const std::string& name, const std::string& nodelet_type) {
+  const auto load_one = [&](const std::string& name, const std::string& nodelet_type,
+                            const std::vector<std::pair<std::string, std::string>>& remaps = {}) {
     nodelet::NodeletLoad load;
     load.request.name = name;
     load.request.type = nodelet_type;
+    for (const auto& [from, to] : remaps)
+    {
+      load.request.remap_source_args.push_back(from);
+      load.request.remap_target_args.push_back(to);
+    }
     if (!ros::service::call(load_name, load) || !load.response.success)
     {
       ROS_FATAL_STREAM("spawn_controllers: loading " << nodelet_type << " as " << name << " into " << manager
@@ -72,8 +95,29 @@ int main(int argc, char** argv)
     loaded.push_back(name);
     return true;
   };
-  for (const auto& robot : design.robots)
+  const int link_seed = link_params.valid() && link_params.hasMember("seed") ? static_cast<int>(link_params["seed"]) : 1;
+  const std::string command_topic = link ? "cmd_vel_sent" : "cmd_vel";  // what the robot's last layer publishes
+  for (std::size_t index = 0; index < design.robots.size(); ++index)
   {
+    const std::string& robot = design.robots[index];
+    if (link)
+    {
+      const std::string name = "/" + robot + "/cmd_vel_link";
+      if (link_params.valid())
+      {
+        for (auto& entry : link_params)
+        {
+          ros::param::set(name + "/" + entry.first, entry.second);
+        }
+      }
+      ros::param::set(name + "/seed", link_seed + 1 + static_cast<int>(index));
+      ros::param::set(name + "/type", std::string("geometry_msgs/Twist"));
+      if (!load_one(name, "formation_control/LinkEmulator",
+                    {{"/" + robot + "/in", "/" + robot + "/cmd_vel_sent"}, {"/" + robot + "/out", "/" + robot + "/cmd_vel"}}))
+      {
+        return 1;
+      }
+    }
     if (safety)
     {
       const std::string name = "/" + robot + "/safety_layer";
@@ -85,6 +129,10 @@ int main(int argc, char** argv)
         }
       }
       ros::param::set(name + "/robot", robot);
+      if (link)
+      {
+        ros::param::set(name + "/command_topic", command_topic);
+      }
       if (!load_one(name, "formation_control/SafetyLayer"))
       {
         return 1;
@@ -101,6 +149,10 @@ int main(int argc, char** argv)
         ros::param::set(name + "/command_topic", std::string("safety_demand"));
         ros::param::set(name + "/applied_topic", std::string("safety_applied"));
       }
+      else
+      {
+        ros::param::set(name + "/command_topic", command_topic);
+      }
       if (!load_one(name, type))
       {
         return 1;
@@ -109,7 +161,8 @@ int main(int argc, char** argv)
   }
   ROS_INFO_STREAM("spawn_controllers: " << loaded.size() << " nodelets loaded into " << manager << " ("
                                         << (controllers ? "observer controllers" : "no controllers")
-                                        << (safety ? ", safety layers" : "") << ")");
+                                        << (safety ? ", safety layers" : "") << (link ? ", cmd_vel links" : "")
+                                        << ")");
   ros::spin();
   for (const auto& name : loaded)
   {

@@ -5,8 +5,11 @@
 // within the limits, robots never overlapping. The simulator starts paused (launch/sim_formation.launch): the run
 // starts at t = 0 with every node listening, so the first broadcast and every controller's first command must come
 // right after t = 0. Modes (~check): formation | stale (cuts the broadcast for a while) | kill (kills one
-// controller node). On the wall clock (a stand-in fleet of emulators, nothing paused) the run's t = 0 is the first
-// broadcast, and the ground truth is whatever publishes <robot>/ground_truth (the emulators' state bridge).
+// controller node) | outage (a link emulator's outage of the broadcast, stale_at s after its first message for
+// stale_for s: every robot commanded to zero within 0.5 s, and the formation below tolerance again recovery_time
+// after it). ~settle_time_factor scales the settle time (a lossy link's tests allow 1.5 of it). On the wall clock
+// (a stand-in fleet of emulators, nothing paused) the run's t = 0 is the first broadcast, and the ground truth is
+// whatever publishes <robot>/ground_truth (the emulators' state bridge).
 #include "../sim_clock.h"
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
@@ -59,6 +62,11 @@ protected:
     pnh.param("settle_time", settle_time_, 0.0);
     duration_ = duration_ > 0.0 ? duration_ : design_.scenario.duration;  // 0: the scenario's
     settle_time_ = settle_time_ > 0.0 ? settle_time_ : design_.scenario.settle_time;
+    // A lossy link may slow the convergence: its tests allow a multiple of the settle time.
+    double settle_time_factor = 1.0;
+    pnh.param("settle_time_factor", settle_time_factor, 1.0);
+    settle_time_ *= settle_time_factor;
+    pnh.param("recovery_time", recovery_time_, settle_time_);
     pnh.param("tolerance", tolerance_, 0.05);
     pnh.param("min_distance", min_distance_, 0.0);
     pnh.param("wall_clearance", wall_clearance_, 0.05);
@@ -99,11 +107,18 @@ protected:
                                                        }));
     }
     const bool relay = check_ == "stale";
-    subs_.push_back(
-        nh_.subscribe(relay ? "/platoon/state_raw" : "/platoon/state", 20, &FormationChecker::onPlatoon, this));
+    // With a link emulator the checker judges from the broadcaster's own output (/platoon/state_sent: every
+    // broadcast, undelayed) and watches what the controllers receive (/platoon/state) for the outage.
+    std::string platoon_topic;
+    pnh.param("platoon_topic", platoon_topic, std::string(relay ? "/platoon/state_raw" : "/platoon/state"));
+    subs_.push_back(nh_.subscribe(platoon_topic, 20, &FormationChecker::onPlatoon, this));
     if (relay)
     {
       relay_pub_ = nh_.advertise<PlatoonState>("/platoon/state", 5);
+    }
+    else if (platoon_topic != "/platoon/state")
+    {
+      subs_.push_back(nh_.subscribe("/platoon/state", 20, &FormationChecker::onReceived, this));
     }
     subs_.push_back(nh_.subscribe("/amigobot_sim/collisions", 1, &FormationChecker::onCollisions, this));
     subs_.push_back(nh_.subscribe<std_msgs::Float64>(
@@ -218,6 +233,17 @@ protected:
     }
   }
 
+  // What the controllers receive, behind a link emulator (check "outage": when the broadcast came back).
+  void onReceived(const PlatoonState::ConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (check_ == "outage" && cut_start_ >= 0.0 && resumed_at_ < 0.0 &&
+        m->header.stamp.toSec() >= cut_start_ + stale_for_ - 1e-9)
+    {
+      resumed_at_ = ros::Time::now().toSec();
+    }
+  }
+
   void onPlatoon(const PlatoonState::ConstPtr& m)
   {
     const double t = m->header.stamp.toSec();
@@ -226,6 +252,11 @@ protected:
       if (first_broadcast_ < 0.0)
       {
         first_broadcast_ = t;
+        if (check_ == "outage")
+        {
+          // The link's outages count from its first message, which the broadcaster sent at this stamp.
+          cut_start_ = t + stale_at_;
+        }
       }
     }
     if (relay_pub_)
@@ -295,6 +326,15 @@ protected:
     if (error >= tolerance_)
     {
       w.last_violation = t;
+      if (cut_start_ >= 0.0 && t >= cut_start_)
+      {
+        last_violation_after_cut_ = t;
+      }
+    }
+    if (check_ == "outage" && t >= cut_start_ + stale_for_ + recovery_time_)
+    {
+      max_error_recovered_ = std::max(max_error_recovered_, error);
+      ++recovered_samples_;
     }
     if (t >= w.start + settle_time_ && !disturbed(t))
     {
@@ -322,7 +362,10 @@ protected:
   // The stale and kill checks disturb the formation on purpose: no settling is judged after the disturbance.
   bool disturbed(double t) const
   {
-    return (check_ == "stale" && t >= stale_at_) || (check_ == "kill" && t >= kill_at_);
+    // An outage disturbs from its start until recovery_time after it; the formation is judged again after that.
+    const bool in_outage = check_ == "outage" && cut_start_ >= 0.0 && t >= cut_start_ &&
+                           t < cut_start_ + stale_for_ + recovery_time_;
+    return (check_ == "stale" && t >= stale_at_) || (check_ == "kill" && t >= kill_at_) || in_outage;
   }
 
   /// Asks a node to shut down through its XML-RPC API, as `rosnode kill` does (but within milliseconds).
@@ -466,6 +509,9 @@ protected:
   std::string check_, kill_robot_;
   double duration_ = 0.0, settle_time_ = 0.0, tolerance_ = 0.05, min_distance_ = 0.0;
   double stale_at_ = 20.0, stale_for_ = 2.0, kill_at_ = 20.0;
+  double recovery_time_ = 0.0;  ///< [s] after an outage before the formation is judged again
+  double last_violation_after_cut_ = -1.0, max_error_recovered_ = 0.0;
+  int recovered_samples_ = 0;
   std::vector<ros::Subscriber> subs_;
   ros::Publisher relay_pub_;
   std::mutex mutex_;
@@ -517,9 +563,9 @@ TEST_F(FormationChecker, Run)
   ASSERT_TRUE(runUntil(until)) << "the simulated clock stopped";
   checkFormation();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (check_ == "stale")
+  if (check_ == "stale" || check_ == "outage")
   {
-    std::cout << "stale broadcast from t = " << cut_start_ << " s for " << stale_for_ << " s: commands zero after";
+    std::cout << (check_ == "stale" ? "stale broadcast" : "link outage") << " from t = " << cut_start_ << " s for " << stale_for_ << " s: commands zero after";
     for (std::size_t i = 0; i < first_zero_after_cut_.size(); ++i)
     {
       std::cout << " " << design_.robots[i] << " " << first_zero_after_cut_[i] << " s";
@@ -529,6 +575,15 @@ TEST_F(FormationChecker, Run)
     std::cout << "; resumed at t = " << resumed_at_ << " s" << std::endl;
     EXPECT_TRUE(stale_reported_) << "no diagnostics said the broadcast was stale";
     EXPECT_TRUE(moving_after_resume_) << "the robots did not resume";
+  }
+  if (check_ == "outage")
+  {
+    std::cout << "after the outage: last formation error above tolerance at t = " << last_violation_after_cut_
+              << " s (" << std::max(0.0, last_violation_after_cut_ - cut_start_ - stale_for_)
+              << " s after it ended), max error from " << recovery_time_ << " s after it " << max_error_recovered_
+              << " (" << recovered_samples_ << " samples)" << std::endl;
+    EXPECT_GT(recovered_samples_, 0) << "no time left after the recovery time to judge";
+    EXPECT_LT(max_error_recovered_, tolerance_) << "the formation did not recover after the outage";
   }
   if (check_ == "kill")
   {
