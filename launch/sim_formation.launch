@@ -48,6 +48,8 @@
   <arg name="link_outages" default="[]" doc="the broadcast link's outages, [[start, duration], ...] in seconds
        after its first message"/>
   <arg name="link_cmd_vel_outages" default="[]" doc="every cmd_vel link's outages, as link_outages"/>
+  <arg name="command_latency" default="$(eval link_delay if link and link_cmd_vel else 0.0)" doc="[s] the observer
+       controllers take the track's feed-forward this far ahead (a cmd_vel link's mean delay)"/>
   <arg name="link_on_broadcast" value="$(arg link)"/>
   <arg name="link_on_cmd_vel" value="$(eval link and link_cmd_vel)"/>
   <!-- Fails at parse time with "... is not in list" for any other mode. -->
@@ -159,6 +161,7 @@
       <param name="controllers" value="$(arg spawn_observers)"/>
       <param name="safety" value="$(arg safety)"/>
       <param name="link" value="$(arg link_on_cmd_vel)"/>
+      <param name="command_latency" value="$(arg command_latency)"/>
       <rosparam if="$(arg link_on_cmd_vel)" ns="link_params" subst_value="true">
         delay: $(arg link_delay)
         jitter: $(arg link_jitter)

@@ -23,7 +23,7 @@ int main(int argc, char** argv)
   std::string manager, type;
   bool controllers = true, safety = false, link = false;
   XmlRpc::XmlRpcValue safety_params, link_params;
-  double rate = 20.0, timeout = 0.3, wait = 30.0;
+  double rate = 20.0, timeout = 0.3, wait = 30.0, command_latency = 0.0;
   try
   {
     design = formation_control::loadDesignParameter(pnh);
@@ -31,6 +31,7 @@ int main(int argc, char** argv)
     rate = params.positiveNumber("rate", 20.0);
     timeout = params.positiveNumber("timeout", 0.3);
     wait = params.positiveNumber("wait_for_manager", 30.0);
+    command_latency = params.number("command_latency", 0.0);
     manager = params.text("manager", "");
     if (manager.empty())
     {
@@ -144,6 +145,7 @@ int main(int argc, char** argv)
       ros::param::set(name + "/robot", robot);
       ros::param::set(name + "/rate", rate);
       ros::param::set(name + "/timeout", timeout);
+      ros::param::set(name + "/command_latency", command_latency);
       if (safety)
       {
         ros::param::set(name + "/command_topic", std::string("safety_demand"));

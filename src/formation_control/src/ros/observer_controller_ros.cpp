@@ -31,6 +31,11 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   // With the sonar safety layer: the demand goes to it, and what it applied comes back for the observer.
   const std::string command_topic = params.text("command_topic", "cmd_vel");
   const std::string applied_topic = params.text("applied_topic", "");
+  command_latency_ = params.number("command_latency", 0.0);
+  if (command_latency_ < 0.0)
+  {
+    params.fail("command_latency", "must be >= 0 [s], got " + std::to_string(command_latency_));
+  }
   params.throwIfAnyProblem();
   // Only this robot's block of the design is parsed (the reader says so when the robot is not in it).
   Design design;
@@ -147,8 +152,9 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
         own_arc_.update(*track_, map_offset_x_ + c * p.x - s * p.y, map_offset_y_ + s * p.x + c * p.y);
     path_heading = own.heading;
     const double lane = lanes_.at(broadcast.shape);
-    controller_->setNominal(
-        laneNominal(nominal_speed_, laneCurvature(*track_, limits_, nominal_speed_, own.s, lane), lane));
+    const double command_takes_effect_at = own.s + nominal_speed_ * command_latency_;  // [m] of arc length
+    controller_->setNominal(laneNominal(
+        nominal_speed_, laneCurvature(*track_, limits_, nominal_speed_, command_takes_effect_at, lane), lane));
   }
   const Vector y = observerMeasurement(broadcast, robot_index_, wrapAngle(theta - path_heading));
   if (decision.initialise)

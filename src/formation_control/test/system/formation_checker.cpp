@@ -449,6 +449,7 @@ protected:
       }
       EXPECT_LT(w.max_error_settled, tolerance_) << "event " << k << " at t = " << w.start;
     }
+    std::cout << "  final formation error " << last_error_ << " (max |h|, |theta_bar| at the last broadcast)" << std::endl;
     std::cout << "  closest approach to a wall or box " << closest_wall_ << " m (surface; tracked up to 0.2 m)"
               << std::endl;
     std::cout << "  min centre distance " << min_distance_seen_ << " m, collisions " << collisions_ << ", peak |v| "

@@ -68,6 +68,9 @@ private:
   std::shared_ptr<const Track> track_;
   ArcLengthFollower own_arc_;
   double nominal_speed_ = 0.0;  ///< a [m/s]
+  /// [s] expected time from a command to the robot (a link's mean delay): the track's feed-forward is taken that far
+  /// ahead along the robot's lane, so that a delayed command still turns where the lane turns.
+  double command_latency_ = 0.0;
   Limits limits_;
   std::map<std::string, double> lanes_;  ///< this robot's lane q_i [m] in each shape
   std::string status_ = "waiting for the first broadcast";
