@@ -19,7 +19,16 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   // With the sonar safety layers: each robot's demand goes to its layer, what it applied comes back.
   const std::string command_topic = params.text("command_topic", "cmd_vel");
   const std::string applied_topic = params.text("applied_topic", "");
+  command_latency_ = params.number("command_latency", 0.0);
+  if (command_latency_ < 0.0)
+  {
+    params.fail("command_latency", "must be >= 0 [s], got " + std::to_string(command_latency_));
+  }
   params.throwIfAnyProblem();
+  if (design_.scenario.track)
+  {
+    track_ = std::make_shared<const Track>(Track::build(*design_.scenario.track));
+  }
   controller_ = std::make_unique<CentralizedController>(design_);
   tracker_ = std::make_unique<BroadcastTracker>(design_, period_, timeout_);
   for (const auto& robot : design_.robots)
@@ -73,10 +82,21 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   event_id_ = msg->event_id;
   if (broadcast.on_track)
   {
+    // Over a link the command takes effect (age of the broadcast + command latency) after the poses it is made
+    // from: the feed-forward is then taken that far ahead of each robot's slot (its own arc length is not in the
+    // broadcast), so a delayed command still turns where the lane turns.
+    const double ahead = command_latency_ > 0.0 && track_ ?
+                             design_.nominal_speed * (ros::Time::now().toSec() - broadcast.stamp + command_latency_) :
+                             0.0;  // [m]
+    const Matrix& offsets = design_.shapeOffsets(broadcast.shape);
     for (int i = 0; i < design_.robotCount(); ++i)
     {
-      const double lane = design_.shapeOffsets(broadcast.shape)(i, 1);
-      controller_->setNominal(i, laneNominal(design_.nominal_speed, broadcast.track_curvature[i], lane));
+      const double lane = offsets(i, 1);
+      const double curvature =
+          ahead > 0.0 ? laneCurvature(*track_, design_.limits, design_.nominal_speed,
+                                      broadcast.reference_arc_length + offsets(i, 0) + ahead, lane) :
+                        broadcast.track_curvature[i];
+      controller_->setNominal(i, laneNominal(design_.nominal_speed, curvature, lane));
     }
   }
   controller_->setMode(static_cast<int>(broadcast.mode));

@@ -6,6 +6,7 @@
 #include "formation_control/PlatoonState.h"
 #include "formation_control/broadcast_tracker.h"
 #include "formation_control/observer_controller.h"
+#include "formation_control/platoon_functions.h"
 
 #include <ros/ros.h>
 
@@ -18,7 +19,8 @@ namespace formation_control
 class CentralizedControllerRos
 {
 public:
-  /// Private parameters: rate [Hz] (20), timeout [s] (0.3), platoon_topic. Throws ConfigurationError.
+  /// Private parameters: rate [Hz] (20), timeout [s] (0.3), platoon_topic, command_topic, applied_topic,
+  /// command_latency [s] (0). Throws ConfigurationError.
   CentralizedControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh);
 
 private:
@@ -29,6 +31,10 @@ private:
 
   Design design_;
   double period_ = 0.05, timeout_ = 0.3;
+  /// [s] expected time from a command to the robot (a cmd_vel link's mean delay). When > 0, each robot's track
+  /// feed-forward is taken at its slot, ahead by the broadcast's age plus this latency (docs/link_emulator.md).
+  double command_latency_ = 0.0;
+  std::shared_ptr<const Track> track_;
   std::unique_ptr<CentralizedController> controller_;
   std::unique_ptr<BroadcastTracker> tracker_;  ///< the protocol: validation, order, gaps
   StatusAnnouncer announcer_;
