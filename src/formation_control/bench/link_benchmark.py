@@ -117,7 +117,7 @@ def run_one(args, mode, delay, loss):
            os.path.join(REPO, "test", "formation_link.test"),
            "scenario:=" + args.scenario, "mode:=" + mode, "link_delay:=%g" % delay,
            "link_jitter:=%g" % (args.jitter_ratio * delay), "link_loss:=%g" % loss, "link_seed:=%d" % args.seed,
-           "settle_time_factor:=%g" % args.settle_factor]
+           "settle_time_factor:=%g" % args.settle_factor, "rate_factor:=%g" % args.rate_factor]
     env = dict(os.environ, ROS_LOG_DIR=os.path.join(run_dir, "log"))
     start = time.time()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
@@ -131,7 +131,7 @@ def run_one(args, mode, delay, loss):
         raise
     with open(os.path.join(run_dir, "rostest.log"), "w") as f:
         f.write(" ".join(cmd) + "\n" + stdout)
-    return {"scenario": args.scenario, "mode": mode, "delay": delay, "loss": loss, "jitter": args.jitter_ratio * delay,
+    return {"scenario": args.scenario, "mode": mode, "delay": delay, "loss": loss, "jitter_ratio": args.jitter_ratio,
             "ok": test_verdict(os.path.join(run_dir, "test_results")), "wall": time.time() - start,
             "report": checker_report(stdout, os.path.join(run_dir, "log"))}
 
@@ -184,6 +184,7 @@ def main():
     parser.add_argument("--jitter-ratio", type=float, default=0.4, help="jitter standard deviation / mean delay")
     parser.add_argument("--settle-factor", type=float, default=1.5, help="verdict at this x the scenario's settle_time")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--rate-factor", type=float, default=5.0, help="simulator speed-up (formation_link.test's)")
     parser.add_argument("--out", default="/tmp/formation_link_benchmark")
     parser.add_argument("--run-timeout", type=float, default=400.0, help="[s] wall per rostest before it is stopped")
     parser.add_argument("--report", metavar="RESULTS_JSONL", help="print the table of an earlier (partial) run")
@@ -192,8 +193,7 @@ def main():
         with open(args.report) as f:
             results = [json.loads(line) for line in f if line.strip()]
         if results:
-            first = results[0]
-            print_table(results, first["scenario"], first["jitter"] / first["delay"] if first["delay"] else 0.0)
+            print_table(results, results[0]["scenario"], results[0]["jitter_ratio"])
         return 0
     os.makedirs(args.out, exist_ok=True)
     results_file = os.path.join(args.out, "results.jsonl")

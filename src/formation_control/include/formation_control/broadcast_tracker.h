@@ -27,8 +27,8 @@ struct BroadcastDecision
   /// use, not initialise: the jump of S (size n) the wraps and events since the last used broadcast caused; the
   /// observer shifts by L times it.
   Vector state_jump;
-  double dt = 0.0;  ///< use: the true time [s] since the last used broadcast (stamp difference); first: the period
-  uint32_t missed = 0;      ///< use: broadcasts missed since the last used one (their jumps are in state_jump)
+  double dt = 0.0;      ///< use: the true time [s] since the last used broadcast (stamp difference); first: the period
+  uint32_t missed = 0;  ///< use: broadcasts missed since the last used one (their jumps are in state_jump)
   uint32_t new_events = 0;  ///< use: schedule events since the last used broadcast
 };
 

@@ -143,7 +143,7 @@ private:
   ZohDiscretisation zoh_;
   ZohDiscretisation retime_zoh_;  ///< over the last retime's difference of intervals
   Vector z_;
-  Vector forcing_;  ///< p: L B_i u_applied + G y of the last step (held until the next one)
+  Vector forcing_;          ///< p: L B_i u_applied + G y of the last step (held until the next one)
   bool retimable_ = false;  ///< a step was made whose interval retimeLastStep may still correct
   bool initialized_ = false;
 };

@@ -96,7 +96,8 @@ int main(int argc, char** argv)
     loaded.push_back(name);
     return true;
   };
-  const int link_seed = link_params.valid() && link_params.hasMember("seed") ? static_cast<int>(link_params["seed"]) : 1;
+  const int link_seed =
+      link_params.valid() && link_params.hasMember("seed") ? static_cast<int>(link_params["seed"]) : 1;
   const std::string command_topic = link ? "cmd_vel_sent" : "cmd_vel";  // what the robot's last layer publishes
   for (std::size_t index = 0; index < design.robots.size(); ++index)
   {
@@ -113,8 +114,9 @@ int main(int argc, char** argv)
       }
       ros::param::set(name + "/seed", link_seed + 1 + static_cast<int>(index));
       ros::param::set(name + "/type", std::string("geometry_msgs/Twist"));
-      if (!load_one(name, "formation_control/LinkEmulator",
-                    {{"/" + robot + "/in", "/" + robot + "/cmd_vel_sent"}, {"/" + robot + "/out", "/" + robot + "/cmd_vel"}}))
+      if (!load_one(
+              name, "formation_control/LinkEmulator",
+              {{"/" + robot + "/in", "/" + robot + "/cmd_vel_sent"}, {"/" + robot + "/out", "/" + robot + "/cmd_vel"}}))
       {
         return 1;
       }
@@ -163,8 +165,7 @@ int main(int argc, char** argv)
   }
   ROS_INFO_STREAM("spawn_controllers: " << loaded.size() << " nodelets loaded into " << manager << " ("
                                         << (controllers ? "observer controllers" : "no controllers")
-                                        << (safety ? ", safety layers" : "") << (link ? ", cmd_vel links" : "")
-                                        << ")");
+                                        << (safety ? ", safety layers" : "") << (link ? ", cmd_vel links" : "") << ")");
   ros::spin();
   for (const auto& name : loaded)
   {

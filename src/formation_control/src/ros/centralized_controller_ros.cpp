@@ -92,10 +92,10 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     for (int i = 0; i < design_.robotCount(); ++i)
     {
       const double lane = offsets(i, 1);
-      const double curvature =
-          ahead > 0.0 ? laneCurvature(*track_, design_.limits, design_.nominal_speed,
-                                      broadcast.reference_arc_length + offsets(i, 0) + ahead, lane) :
-                        broadcast.track_curvature[i];
+      const double curvature = ahead > 0.0 ?
+                                   laneCurvature(*track_, design_.limits, design_.nominal_speed,
+                                                 broadcast.reference_arc_length + offsets(i, 0) + ahead, lane) :
+                                   broadcast.track_curvature[i];
       controller_->setNominal(i, laneNominal(design_.nominal_speed, curvature, lane));
     }
   }

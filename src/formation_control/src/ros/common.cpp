@@ -270,7 +270,7 @@ std::vector<double> ParameterReader::numbers(const std::string& name, const std:
 }
 
 std::vector<std::vector<double>> ParameterReader::numberRows(const std::string& name, std::size_t width,
-                                                            const std::string& meaning)
+                                                             const std::string& meaning)
 {
   XmlRpc::XmlRpcValue raw;
   if (!get(name, &raw))

@@ -77,8 +77,8 @@ LinkEmulatorRos::LinkEmulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
                                    << " s, jitter " << link.jitter << " s, loss " << link.loss << ", reorder "
                                    << link.reorder << " (+" << link.reorder_delay << " s), outages"
                                    << (link.outages.empty() ? " none" : outages.str())
-                                   << (link.outages_absolute ? " (absolute)" : " (from the first message)")
-                                   << ", seed " << link.seed << ", type " << (type_.empty() ? "any" : type_));
+                                   << (link.outages_absolute ? " (absolute)" : " (from the first message)") << ", seed "
+                                   << link.seed << ", type " << (type_.empty() ? "any" : type_));
 }
 
 template <class Message>
@@ -87,8 +87,8 @@ void LinkEmulatorRos::connectTyped(int queue_size)
   // Advertise before subscribing: a subscriber of `out` can connect (and a start-paused simulator count it)
   // before the first message.
   pub_ = nh_.advertise<Message>("out", static_cast<uint32_t>(queue_size));
-  sub_ = nh_.subscribe<Message>("in", static_cast<uint32_t>(queue_size),
-                                &LinkEmulatorRos::onTypedMessage<Message>, this, ros::TransportHints().tcpNoDelay());
+  sub_ = nh_.subscribe<Message>("in", static_cast<uint32_t>(queue_size), &LinkEmulatorRos::onTypedMessage<Message>,
+                                this, ros::TransportHints().tcpNoDelay());
 }
 
 void LinkEmulatorRos::onAnyMessage(const topic_tools::ShapeShifter::ConstPtr& message)
@@ -133,8 +133,8 @@ void LinkEmulatorRos::offer(std::function<void(ros::Publisher&)> publish)
       it = next;
     }
     const double wait = std::max(fate.delivery_time - now.toSec(), 1e-6);
-    wakeups_.push_back({fate.delivery_time, nh_.createTimer(ros::Duration(wait), &LinkEmulatorRos::onWakeup, this,
-                                                            true /* one shot */)});
+    wakeups_.push_back({fate.delivery_time,
+                        nh_.createTimer(ros::Duration(wait), &LinkEmulatorRos::onWakeup, this, true /* one shot */)});
   }
 }
 
@@ -167,12 +167,13 @@ void LinkEmulatorRos::onReport(const ros::TimerEvent&)
   publishDiagnostic(diagnostics_pub_, "formation_control: link " + sub_.getTopic() + " -> " + nh_.resolveName("out"),
                     sub_.getTopic(),
                     in_outage ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK,
-                    in_outage ? "in an outage" : "emulating", {{"offered", std::to_string(counters.offered)},
-                                                                {"delivered", std::to_string(counters.delivered)},
-                                                                {"lost", std::to_string(counters.lost)},
-                                                                {"outage", std::to_string(counters.outage)},
-                                                                {"held_back", std::to_string(counters.held_back)},
-                                                                {"pending", std::to_string(pending)}});
+                    in_outage ? "in an outage" : "emulating",
+                    {{"offered", std::to_string(counters.offered)},
+                     {"delivered", std::to_string(counters.delivered)},
+                     {"lost", std::to_string(counters.lost)},
+                     {"outage", std::to_string(counters.outage)},
+                     {"held_back", std::to_string(counters.held_back)},
+                     {"pending", std::to_string(pending)}});
 }
 
 }  // namespace formation_control

@@ -4,6 +4,7 @@
 #include "formation_control/ros/centralized_controller_ros.h"
 #include "formation_control/ros/common.h"
 #include "formation_control/ros/formation_sequencer.h"
+#include "formation_control/ros/link_emulator.h"
 #include "formation_control/ros/observer_controller_ros.h"
 #include "formation_control/ros/platoon_broadcaster.h"
 
@@ -69,6 +70,34 @@ TEST(ParameterTypes, TheObserverControllerRefusesAWrongTypeNamingTheParameter)
   EXPECT_NAMES(refusal<ObserverControllerRos>(ns, pnh, {{"design_wait", XmlRpc::XmlRpcValue("long")}}),
                "observer_controller/design_wait must be a number of seconds, got the string 'long'");
   EXPECT_EQ(refusal<ObserverControllerRos>(ns, pnh, {{"design_wait", XmlRpc::XmlRpcValue(2)}}), "");
+}
+
+TEST(ParameterTypes, TheLinkEmulatorRefusesAWrongTypeOrABrokenRuleNamingTheParameter)
+{
+  const std::string ns = "/types/link", pnh = "/types/link/link";
+  EXPECT_EQ(refusal<LinkEmulatorRos>(ns, pnh, {}), "");
+  EXPECT_NAMES(refusal<LinkEmulatorRos>(ns, pnh, {{"delay", XmlRpc::XmlRpcValue("slow")}}),
+               "parameter /types/link/link/delay must be a number, got the string 'slow'");
+  EXPECT_NAMES(refusal<LinkEmulatorRos>(ns, pnh, {{"seed", XmlRpc::XmlRpcValue(1.5)}}), "link/seed must be an integer");
+  EXPECT_NAMES(refusal<LinkEmulatorRos>(ns, pnh, {{"outages_absolute", XmlRpc::XmlRpcValue(1)}}),
+               "link/outages_absolute must be true or false");
+  EXPECT_NAMES(refusal<LinkEmulatorRos>(ns, pnh, {{"type", XmlRpc::XmlRpcValue("std_msgs/String")}}), "link/type");
+  XmlRpc::XmlRpcValue short_row;
+  short_row[0][0] = 1.0;  // [[1.0]]: a start without a duration
+  EXPECT_NAMES(refusal<LinkEmulatorRos>(ns, pnh, {{"outages", short_row}}),
+               "link/outages must be a list of lists of 2 finite numbers");
+  // The model's rules, with the parameter's full name.
+  const std::string rules =
+      refusal<LinkEmulatorRos>(ns, pnh, {{"loss", XmlRpc::XmlRpcValue(1.5)}, {"jitter", XmlRpc::XmlRpcValue(-0.01)}});
+  EXPECT_NAMES(rules, "parameter /types/link/link/loss");
+  EXPECT_NAMES(rules, "must be a probability in [0, 1]");
+  EXPECT_NAMES(rules, "parameter /types/link/link/jitter");
+  XmlRpc::XmlRpcValue outages;
+  outages[0][0] = 2.0;
+  outages[0][1] = 1;  // an integer duration is a number
+  EXPECT_EQ(
+      refusal<LinkEmulatorRos>(ns, pnh, {{"outages", outages}, {"type", XmlRpc::XmlRpcValue("geometry_msgs/Twist")}}),
+      "");
 }
 
 TEST(ParameterTypes, TheCentralizedControllerRefusesAWrongTypeNamingTheParameter)

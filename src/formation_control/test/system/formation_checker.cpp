@@ -363,8 +363,8 @@ protected:
   bool disturbed(double t) const
   {
     // An outage disturbs from its start until recovery_time after it; the formation is judged again after that.
-    const bool in_outage = check_ == "outage" && cut_start_ >= 0.0 && t >= cut_start_ &&
-                           t < cut_start_ + stale_for_ + recovery_time_;
+    const bool in_outage =
+        check_ == "outage" && cut_start_ >= 0.0 && t >= cut_start_ && t < cut_start_ + stale_for_ + recovery_time_;
     return (check_ == "stale" && t >= stale_at_) || (check_ == "kill" && t >= kill_at_) || in_outage;
   }
 
@@ -449,7 +449,8 @@ protected:
       }
       EXPECT_LT(w.max_error_settled, tolerance_) << "event " << k << " at t = " << w.start;
     }
-    std::cout << "  final formation error " << last_error_ << " (max |h|, |theta_bar| at the last broadcast)" << std::endl;
+    std::cout << "  final formation error " << last_error_ << " (max |h|, |theta_bar| at the last broadcast)"
+              << std::endl;
     std::cout << "  closest approach to a wall or box " << closest_wall_ << " m (surface; tracked up to 0.2 m)"
               << std::endl;
     std::cout << "  min centre distance " << min_distance_seen_ << " m, collisions " << collisions_ << ", peak |v| "
@@ -566,7 +567,8 @@ TEST_F(FormationChecker, Run)
   std::lock_guard<std::mutex> lock(mutex_);
   if (check_ == "stale" || check_ == "outage")
   {
-    std::cout << (check_ == "stale" ? "stale broadcast" : "link outage") << " from t = " << cut_start_ << " s for " << stale_for_ << " s: commands zero after";
+    std::cout << (check_ == "stale" ? "stale broadcast" : "link outage") << " from t = " << cut_start_ << " s for "
+              << stale_for_ << " s: commands zero after";
     for (std::size_t i = 0; i < first_zero_after_cut_.size(); ++i)
     {
       std::cout << " " << design_.robots[i] << " " << first_zero_after_cut_[i] << " s";
@@ -579,8 +581,8 @@ TEST_F(FormationChecker, Run)
   }
   if (check_ == "outage")
   {
-    std::cout << "after the outage: last formation error above tolerance at t = " << last_violation_after_cut_
-              << " s (" << std::max(0.0, last_violation_after_cut_ - cut_start_ - stale_for_)
+    std::cout << "after the outage: last formation error above tolerance at t = " << last_violation_after_cut_ << " s ("
+              << std::max(0.0, last_violation_after_cut_ - cut_start_ - stale_for_)
               << " s after it ended), max error from " << recovery_time_ << " s after it " << max_error_recovered_
               << " (" << recovered_samples_ << " samples)" << std::endl;
     EXPECT_GT(recovered_samples_, 0) << "no time left after the recovery time to judge";
