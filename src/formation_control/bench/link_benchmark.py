@@ -6,7 +6,9 @@ per mode with link emulators on /platoon/state and on every robot's cmd_vel (doc
 a normal jitter of --jitter-ratio times it (0.4: 20 ms at 50 ms), the loss, seed --seed. The same checker judges it
 as the system tests (ground truth, tolerance 0.05, settle_time x --settle-factor). Per run it takes the checker's
 convergence time of each schedule event ("below tolerance X s after the event"), the final formation error (max |h|,
-|theta_bar| at the last broadcast) and the verdict, and prints one table with the two modes side by side:
+|theta_bar| at the last broadcast), the safety layers' intervention time (summed over the robots: it slows the
+formation while robots are close), the controller stops the checker saw without a disturbance (broadcast stale) and
+the verdict, and prints one table with the two modes side by side:
 
   delay  loss | centralized: converged [s] mean / max over the events, final error, ok | decentralized: ...
 
@@ -14,7 +16,7 @@ Every run is appended to OUT/results.jsonl; --report OUT/results.jsonl prints th
 Needs a built workspace with devel/setup.bash sourced.
 
   bench/link_benchmark.py                                   (switch3, 24 runs, about 10 minutes on 2 cores)
-  bench/link_benchmark.py --scenario wedge3 --delays 0 0.1 --losses 0 0.3
+  bench/link_benchmark.py --scenario wedge3 --delays 0 0.1 --losses 0 0.3 --timeout auto
 """
 import argparse
 import json
@@ -35,6 +37,8 @@ EVENT = re.compile(r"event (\d+) at t = " + NUMBER + r" s, shape '([^']*)': belo
                    r" s after the event, max error after settle_time " + NUMBER + r" \((\d+) samples\)")
 FINAL = re.compile(r"final formation error " + NUMBER)
 SPURIOUS = re.compile(r"controller stops without a disturbance \(loop did not keep up\): (\d+)")
+SAFETY = re.compile(r"safety layer intervention time:(.*)")
+SAFETY_ROBOT = re.compile(r"\S+ " + NUMBER + r" s")
 HEADER = re.compile(r"formation check '([^']*)': (\d+) windows, tolerance " + NUMBER + r", settle_time " + NUMBER)
 
 
@@ -47,7 +51,8 @@ def parse_checker(text):
     if header is None:
         return None
     text = text[header.start():]
-    report = {"settle_time": float(header.group(4)), "events": [], "final_error": None, "spurious_stops": None}
+    report = {"settle_time": float(header.group(4)), "events": [], "final_error": None, "spurious_stops": None,
+              "intervention": None}
     seen = set()
     for m in EVENT.finditer(text):
         k = int(m.group(1))
@@ -62,6 +67,9 @@ def parse_checker(text):
     m = SPURIOUS.search(text)
     if m:
         report["spurious_stops"] = int(m.group(1))
+    m = SAFETY.search(text)
+    if m:
+        report["intervention"] = sum(float(r.group(1)) for r in SAFETY_ROBOT.finditer(m.group(1)))
     return report
 
 
@@ -107,6 +115,14 @@ def stop(proc):
         return proc.communicate()[0] or ""
 
 
+def timeout_for(args, delay):
+    """The controllers' broadcast timeout [s]: --timeout, or with "auto" the default 0.3 s raised to cover a link's
+    delay, three standard deviations of its jitter and three periods (two broadcasts lost in a row)."""
+    if args.timeout != "auto":
+        return float(args.timeout)
+    return max(0.3, delay + 3.0 * args.jitter_ratio * delay + 0.15)
+
+
 def run_one(args, mode, delay, loss):
     tag = "%s_%s_d%03d_l%02d" % (args.scenario, mode, round(delay * 1000), round(loss * 100))
     run_dir = os.path.join(args.out, "runs", tag)
@@ -117,7 +133,8 @@ def run_one(args, mode, delay, loss):
            os.path.join(REPO, "test", "formation_link.test"),
            "scenario:=" + args.scenario, "mode:=" + mode, "link_delay:=%g" % delay,
            "link_jitter:=%g" % (args.jitter_ratio * delay), "link_loss:=%g" % loss, "link_seed:=%d" % args.seed,
-           "settle_time_factor:=%g" % args.settle_factor, "rate_factor:=%g" % args.rate_factor]
+           "settle_time_factor:=%g" % args.settle_factor, "rate_factor:=%g" % args.rate_factor,
+           "timeout:=%g" % timeout_for(args, delay)]
     env = dict(os.environ, ROS_LOG_DIR=os.path.join(run_dir, "log"))
     start = time.time()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
@@ -132,6 +149,7 @@ def run_one(args, mode, delay, loss):
     with open(os.path.join(run_dir, "rostest.log"), "w") as f:
         f.write(" ".join(cmd) + "\n" + stdout)
     return {"scenario": args.scenario, "mode": mode, "delay": delay, "loss": loss, "jitter_ratio": args.jitter_ratio,
+            "timeout": timeout_for(args, delay),
             "ok": test_verdict(os.path.join(run_dir, "test_results")), "wall": time.time() - start,
             "report": checker_report(stdout, os.path.join(run_dir, "log"))}
 
@@ -156,23 +174,26 @@ def print_table(results, scenario, jitter_ratio):
     print("\n%s over a lossy link (on /platoon/state and every cmd_vel, jitter %g x the delay): convergence time "
           "after each event [s] mean / max, final formation error, verdict at settle_time %.1f s" %
           (scenario, jitter_ratio, settle))
-    print("| delay [ms] | loss [%] | " + " | ".join(
-        "%s: converged [s] | final error | ok" % mode for mode in MODES) + " |")
-    print("|" + "---|" * (2 + 3 * len(MODES)))
+    print("| delay [ms] | loss [%] | timeout [s] | " + " | ".join(
+        "%s: converged [s] | final error | safety [s] | stops | ok" % mode for mode in MODES) + " |")
+    print("|" + "---|" * (3 + 5 * len(MODES)))
     for delay in delays:
         for loss in losses:
             cells = []
             for mode in MODES:
                 r = runs.get((mode, delay, loss))
                 if r is None:
-                    cells += ["-", "-", "-"]
+                    cells += ["-"] * 5
                     continue
                 report = r.get("report") or {}
                 converged = [e["converged_after"] for e in report.get("events", [])]
                 final = report.get("final_error")
+                safety, stops = report.get("intervention"), report.get("spurious_stops")
                 cells += ["%.1f / %.1f" % (sum(converged) / len(converged), max(converged)) if converged else "-",
-                          "-" if final is None else "%.4f" % final, "ok" if r["ok"] else "FAIL"]
-            print("| %d | %d | %s |" % (round(delay * 1000), round(loss * 100), " | ".join(cells)))
+                          "-" if final is None else "%.4f" % final, "-" if safety is None else "%.1f" % safety,
+                          "-" if stops is None else "%d" % stops, "ok" if r["ok"] else "FAIL"]
+            timeout = next((r.get("timeout") for r in results if r["delay"] == delay and r.get("timeout")), 0.3)
+            print("| %d | %d | %.2f | %s |" % (round(delay * 1000), round(loss * 100), timeout, " | ".join(cells)))
 
 
 def main():
@@ -184,6 +205,8 @@ def main():
     parser.add_argument("--jitter-ratio", type=float, default=0.4, help="jitter standard deviation / mean delay")
     parser.add_argument("--settle-factor", type=float, default=1.5, help="verdict at this x the scenario's settle_time")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--timeout", default="0.3",
+                        help="[s] the controllers' broadcast timeout, or auto: max(0.3, delay + 3 jitter + 0.15)")
     parser.add_argument("--rate-factor", type=float, default=5.0, help="simulator speed-up (formation_link.test's)")
     parser.add_argument("--out", default="/tmp/formation_link_benchmark")
     parser.add_argument("--run-timeout", type=float, default=400.0, help="[s] wall per rostest before it is stopped")
@@ -192,6 +215,13 @@ def main():
     if args.report:
         with open(args.report) as f:
             results = [json.loads(line) for line in f if line.strip()]
+        for r in results:  # the checker's report again from the run's kept output (the parser may be newer)
+            run_dir = os.path.join(os.path.dirname(os.path.abspath(args.report)), "runs", "%s_%s_d%03d_l%02d" % (
+                r["scenario"], r["mode"], round(r["delay"] * 1000), round(r["loss"] * 100)))
+            log = os.path.join(run_dir, "rostest.log")
+            if os.path.exists(log):
+                with open(log, errors="replace") as f:
+                    r["report"] = checker_report(f.read(), os.path.join(run_dir, "log"))
         if results:
             print_table(results, results[0]["scenario"], results[0]["jitter_ratio"])
         return 0
