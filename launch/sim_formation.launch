@@ -182,6 +182,7 @@
       <param if="$(arg safety)" name="applied_topic" value="safety_applied"/>
       <param if="$(eval link_on_cmd_vel and not safety)" name="command_topic" value="cmd_vel_sent"/>
       <param name="command_latency" value="$(arg command_latency)"/>
+      <param name="compensate_broadcast_age" value="$(arg link_on_broadcast)"/>
     </node>
   </group>
 

@@ -24,6 +24,7 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   {
     params.fail("command_latency", "must be >= 0 [s], got " + std::to_string(command_latency_));
   }
+  compensate_broadcast_age_ = params.boolean("compensate_broadcast_age", false);
   params.throwIfAnyProblem();
   if (design_.scenario.track)
   {
@@ -85,7 +86,7 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     // Over a link the command takes effect (age of the broadcast + command latency) after the poses it is made
     // from: the feed-forward is then taken that far ahead of each robot's slot (its own arc length is not in the
     // broadcast), so a delayed command still turns where the lane turns.
-    const double ahead = command_latency_ > 0.0 && track_ ?
+    const double ahead = (command_latency_ > 0.0 || compensate_broadcast_age_) && track_ ?
                              design_.nominal_speed * (ros::Time::now().toSec() - broadcast.stamp + command_latency_) :
                              0.0;  // [m]
     const Matrix& offsets = design_.shapeOffsets(broadcast.shape);

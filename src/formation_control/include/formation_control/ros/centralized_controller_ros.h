@@ -20,7 +20,7 @@ class CentralizedControllerRos
 {
 public:
   /// Private parameters: rate [Hz] (20), timeout [s] (0.3), platoon_topic, command_topic, applied_topic,
-  /// command_latency [s] (0). Throws ConfigurationError.
+  /// command_latency [s] (0), compensate_broadcast_age (false). Throws ConfigurationError.
   CentralizedControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh);
 
 private:
@@ -34,6 +34,8 @@ private:
   /// [s] expected time from a command to the robot (a cmd_vel link's mean delay). When > 0, each robot's track
   /// feed-forward is taken at its slot, ahead by the broadcast's age plus this latency (docs/link_emulator.md).
   double command_latency_ = 0.0;
+  /// Behind a link on the broadcast: the feed-forward also ahead by the broadcast's age (now - stamp).
+  bool compensate_broadcast_age_ = false;
   std::shared_ptr<const Track> track_;
   std::unique_ptr<CentralizedController> controller_;
   std::unique_ptr<BroadcastTracker> tracker_;  ///< the protocol: validation, order, gaps
