@@ -6,6 +6,8 @@
 
 #include <array>
 #include <complex>
+#include <random>
+#include <string>
 #include <vector>
 
 using observer_design::Matrix;
@@ -127,5 +129,103 @@ TEST(PlatoonModel, StarTreeZerosFromTheSelectionShortcutMatchTheFullPencil)
               1e-9)
         << "robot " << i;
     EXPECT_EQ(reduced.normal_rank, full.normal_rank) << "robot " << i;
+  }
+}
+
+namespace
+{
+/// The pipeline's zeros (computeInvariantZerosAll, shared compression where the structure allows) against
+/// AB08ND on each robot's reduced system (the reference path), and on the full pencil for small models.
+void expectAllZerosMatchThePerRobotReference(const observer_design::PlatoonModel& model, const std::string& what)
+{
+  const std::vector<observer_design::ZerosResult> all =
+      observer_design::computeInvariantZerosAll(model.A, model.B, model.C);
+  ASSERT_EQ(static_cast<int>(all.size()), model.num_robots) << what;
+  for (int i = 0; i < model.num_robots; ++i)
+  {
+    const Matrix b_rest = model.otherInputs(i);
+    const observer_design::ZerosResult reference =
+        observer_design::computeInvariantZerosReducedPencil(model.A, b_rest, model.C[i]);
+    const std::string robot = what + ", robot " + std::to_string(i);
+    ASSERT_TRUE(all[i].ok && reference.ok) << robot << ": " << all[i].message << reference.message;
+    ASSERT_EQ(all[i].zeros.size(), reference.zeros.size()) << robot;
+    const double scale = 1.0 + (reference.zeros.size() > 0 ? reference.zeros.cwiseAbs().maxCoeff() : 0.0);
+    EXPECT_LT(observer_design::spectrumDistance(all[i].zeros, reference.zeros), 1e-8 * scale) << robot;
+    EXPECT_EQ(all[i].normal_rank, reference.normal_rank) << robot;
+    if (model.stateDimension() <= 30)
+    {
+      const observer_design::ZerosResult full =
+          observer_design::computeInvariantZerosFullPencil(model.A, b_rest, model.C[i]);
+      ASSERT_EQ(all[i].zeros.size(), full.zeros.size()) << robot;
+      EXPECT_LT(observer_design::spectrumDistance(all[i].zeros, full.zeros), 1e-8 * scale) << robot;
+      EXPECT_EQ(all[i].normal_rank, full.normal_rank) << robot;
+    }
+  }
+}
+}  // namespace
+
+TEST(PlatoonModel, ZerosOfAllRobotsAtOnceMatchThePerRobotPencils)
+{
+  // Chains and stars (the shared compression applies), for N up to 40.
+  for (int n_robots : {2, 3, 4, 7, 12, 40})
+  {
+    std::vector<std::array<int, 2>> chain, star;
+    for (int j = 1; j < n_robots; ++j)
+    {
+      chain.push_back({j - 1, j});
+      star.push_back({0, j});
+    }
+    const observer_design::PlatoonModel chain_model =
+        observer_design::buildPlatoonModel(observer_design::generatedPlatoonH(n_robots, chain, 0.2, 0.5), n_robots, 2.0);
+    expectAllZerosMatchThePerRobotReference(chain_model, std::to_string(n_robots) + "-robot chain");
+    const std::vector<observer_design::ZerosResult> zeros =
+        observer_design::computeInvariantZerosAll(chain_model.A, chain_model.B, chain_model.C);
+    for (const auto& z : zeros)
+    {
+      EXPECT_LT(observer_design::spectrumDistance(
+                    z.zeros, observer_design::ComplexVector::Constant(n_robots - 1, std::complex<double>(-4, 0))),
+                1e-9);
+    }
+    expectAllZerosMatchThePerRobotReference(
+        observer_design::buildPlatoonModel(observer_design::generatedPlatoonH(n_robots, star, 0.3, 0.25), n_robots,
+                                           0.5),
+        std::to_string(n_robots) + "-robot star");
+  }
+  // Arc models (A22 and the input structure change with the curvature and the lanes).
+  for (int n_robots : {3, 5})
+  {
+    std::vector<std::array<int, 2>> chain;
+    for (int j = 1; j < n_robots; ++j)
+    {
+      chain.push_back({j - 1, j});
+    }
+    const Matrix h = observer_design::generatedPlatoonH(n_robots, chain, 0.2, 0.5);
+    observer_design::Vector lanes(n_robots);
+    for (int j = 0; j < n_robots; ++j)
+    {
+      lanes(j) = 0.4 * j - 0.6;
+    }
+    for (double kappa : {0.5, -0.8})
+    {
+      expectAllZerosMatchThePerRobotReference(observer_design::buildArcPlatoonModel(h, n_robots, 2.0, kappa, lanes),
+                                              std::to_string(n_robots) + " robots on an arc " + std::to_string(kappa));
+    }
+  }
+  // Explicit random H: k = 2N - 1 and fewer functions (the common constant columns may then keep full rank).
+  std::mt19937 generator(4242);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int n_robots : {3, 4, 6})
+  {
+    for (int k : {2 * n_robots - 1, n_robots, n_robots - 1})
+    {
+      Matrix h(k, 3 * n_robots);
+      for (Eigen::Index e = 0; e < h.size(); ++e)
+      {
+        h.data()[e] = normal(generator);
+      }
+      expectAllZerosMatchThePerRobotReference(observer_design::buildPlatoonModel(h, n_robots, 1.5),
+                                              "random H, N = " + std::to_string(n_robots) + ", k = " +
+                                                  std::to_string(k));
+    }
   }
 }

@@ -308,6 +308,153 @@ TEST(InvariantZeros, SelectionShortcutMatchesFullPencilOnRandomSystems)
   EXPECT_LT(spectrumDistance(twice.zeros, twice_full.zeros), 1e-9);
 }
 
+/// computeInvariantZeros (with the elimination of the directly actuated unmeasured states) against both
+/// reference paths: AB08ND on the reduced system and on the full pencil.
+void expectSameZerosAsReferences(const Matrix& a, const Matrix& b, const Matrix& c, const std::string& what)
+{
+  const ZerosResult fast = computeInvariantZeros(a, b, c);
+  const ZerosResult reduced = computeInvariantZerosReducedPencil(a, b, c);
+  const ZerosResult full = computeInvariantZerosFullPencil(a, b, c);
+  ASSERT_TRUE(fast.ok && reduced.ok && full.ok) << what << ": " << fast.message << reduced.message << full.message;
+  ASSERT_EQ(reduced.zeros.size(), full.zeros.size()) << what;
+  ASSERT_EQ(fast.zeros.size(), full.zeros.size()) << what;
+  const double scale = 1.0 + (full.zeros.size() > 0 ? full.zeros.cwiseAbs().maxCoeff() : 0.0);
+  EXPECT_LT(spectrumDistance(fast.zeros, full.zeros), 1e-8 * scale) << what;
+  EXPECT_LT(spectrumDistance(fast.zeros, reduced.zeros), 1e-8 * scale) << what;
+  EXPECT_EQ(fast.normal_rank, full.normal_rank) << what;
+  EXPECT_EQ(reduced.normal_rank, full.normal_rank) << what;
+}
+
+Matrix randomMatrix(std::mt19937* generator, int rows, int cols)
+{
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Matrix out(rows, cols);
+  for (Eigen::Index k = 0; k < out.size(); ++k)
+  {
+    out.data()[k] = normal(*generator);
+  }
+  return out;
+}
+
+TEST(InvariantZeros, InputEliminationMatchesTheReferencePathsOnRandomSystems)
+{
+  std::mt19937 generator(20261215);
+  // n = 9 states, the first 4 measured (in a scrambled order, one row scaled), 5 unmeasured ones each driven
+  // by an input of its own (entries d_k != 1, columns out of order), plus `extra` inputs on the measured rows.
+  const int n = 9, p = 4, n2 = n - p;
+  Matrix c = Matrix::Zero(p, n);
+  c(0, 2) = 1.0;
+  c(1, 0) = -3.0;
+  c(2, 3) = 1.0;
+  c(3, 1) = 0.5;
+  for (int extra : {0, 1, 2, 3})
+  {
+    for (int trial = 0; trial < 4; ++trial)
+    {
+      const int m = n2 + extra;
+      Matrix b = randomMatrix(&generator, n, m);
+      b.bottomRows(n2).setZero();
+      const std::vector<int> driver = {3, 0, 4, 1, 2};  // input of each unmeasured state
+      for (int k = 0; k < n2; ++k)
+      {
+        b(p + k, driver[static_cast<size_t>(k)] + extra) = 0.5 + k;
+      }
+      Matrix a = randomMatrix(&generator, n, n);
+      if (trial % 2 == 1)
+      {
+        a.bottomRightCorner(n2, n2).setZero();  // A22 = 0, as in the straight platoon model
+      }
+      expectSameZerosAsReferences(a, b, c, "extra " + std::to_string(extra) + ", trial " + std::to_string(trial));
+    }
+  }
+  // With p = n2 outputs and no extra input the eliminated pencil is square: n2 finite zeros generically.
+  const Matrix a_square = randomMatrix(&generator, 8, 8);
+  Matrix b_square = Matrix::Zero(8, 4);
+  Matrix c_square = Matrix::Zero(4, 8);
+  for (int k = 0; k < 4; ++k)
+  {
+    c_square(k, k) = 1.0;
+    b_square(4 + k, k) = 2.0;
+    b_square.block(0, k, 4, 1) = randomMatrix(&generator, 4, 1);
+  }
+  ASSERT_EQ(computeInvariantZerosFullPencil(a_square, b_square, c_square).zeros.size(), 4);
+  expectSameZerosAsReferences(a_square, b_square, c_square, "square");
+}
+
+/// A plant with the platoon's structure in random numbers: robot j's private state j is measured by it alone
+/// and driven by its first input (entry 1 + j); its second input acts on the q common states only, through
+/// Y = P R of rank `rank_y`; every robot measures its private state and all common ones.
+Plant randomPlatoonLikePlant(std::mt19937* generator, int robots, int common, int rank_y)
+{
+  Plant plant;
+  const int n = robots + common;
+  plant.A = randomMatrix(generator, n, n);
+  const Matrix y = randomMatrix(generator, common, rank_y) * randomMatrix(generator, rank_y, robots);
+  for (int j = 0; j < robots; ++j)
+  {
+    Matrix b = Matrix::Zero(n, 2);
+    b(j, 0) = 1.0 + j;
+    b.block(robots, 0, common, 1) = randomMatrix(generator, common, 1);
+    b.block(robots, 1, common, 1) = y.col(j);
+    plant.B.push_back(b);
+    Matrix c = Matrix::Zero(1 + common, n);
+    c(0, j) = 1.0;
+    c.block(1, robots, common, common).setIdentity();
+    plant.C.push_back(c);
+  }
+  return plant;
+}
+
+/// computeInvariantZerosAll against computeInvariantZerosReducedPencil and the full pencil, robot by robot.
+void expectAllRobotsMatchTheReference(const Plant& plant, const std::string& what)
+{
+  const std::vector<ZerosResult> all = computeInvariantZerosAll(plant.A, plant.B, plant.C);
+  ASSERT_EQ(all.size(), plant.B.size()) << what;
+  for (size_t i = 0; i < plant.B.size(); ++i)
+  {
+    const RobotProblem problem = plant.problem(i, Matrix::Zero(plant.B_all().cols(), plant.A.rows()));
+    const ZerosResult reference = computeInvariantZerosReducedPencil(problem.A, problem.B_rest, problem.C);
+    const ZerosResult full = computeInvariantZerosFullPencil(problem.A, problem.B_rest, problem.C);
+    const std::string robot = what + ", robot " + std::to_string(i);
+    ASSERT_TRUE(all[i].ok && reference.ok && full.ok) << robot << ": " << all[i].message;
+    ASSERT_EQ(all[i].zeros.size(), full.zeros.size()) << robot;
+    ASSERT_EQ(reference.zeros.size(), full.zeros.size()) << robot;
+    const double scale = 1.0 + (full.zeros.size() > 0 ? full.zeros.cwiseAbs().maxCoeff() : 0.0);
+    EXPECT_LT(spectrumDistance(all[i].zeros, full.zeros), 1e-8 * scale) << robot;
+    EXPECT_LT(spectrumDistance(all[i].zeros, reference.zeros), 1e-8 * scale) << robot;
+    EXPECT_EQ(all[i].normal_rank, full.normal_rank) << robot;
+  }
+}
+
+TEST(InvariantZeros, SharedCompressionMatchesPerRobotZerosOnChainsAndRandomPlants)
+{
+  for (int robots : {2, 3, 5, 8, 13})
+  {
+    expectAllRobotsMatchTheReference(chainPlant(robots), std::to_string(robots) + "-robot chain");
+  }
+  expectAllRobotsMatchTheReference(paperPlant(), "paper");
+  std::mt19937 generator(777);
+  // Square compressed pencils (1 + q - rank = robots - 1 rows and columns); the private row is constant (no
+  // other robot drives robot i's state), so robots - 2 finite zeros per robot.
+  const Plant square = randomPlatoonLikePlant(&generator, 6, 6, 2);
+  ASSERT_EQ(computeInvariantZerosAll(square.A, square.B, square.C)[0].zeros.size(), 4);
+  expectAllRobotsMatchTheReference(square, "random, square");
+  expectAllRobotsMatchTheReference(randomPlatoonLikePlant(&generator, 5, 7, 2), "random, tall");
+  expectAllRobotsMatchTheReference(randomPlatoonLikePlant(&generator, 5, 3, 3), "random, wide");
+  // Y of full column rank: removing a robot's column loses rank, so every robot takes the per-robot path.
+  expectAllRobotsMatchTheReference(randomPlatoonLikePlant(&generator, 4, 6, 4), "random, Y full column rank");
+  // A second input that also drives a private state: no scaled selection, per-robot path.
+  Plant mixed = randomPlatoonLikePlant(&generator, 5, 6, 2);
+  mixed.B[2](1, 1) = 0.7;
+  expectAllRobotsMatchTheReference(mixed, "random, mixed inputs");
+  // One robot measuring an extra common state only it sees: its private rows differ from the others'.
+  Plant extra_row = randomPlatoonLikePlant(&generator, 5, 6, 2);
+  extra_row.C[3].row(1).setZero();
+  extra_row.C[3](1, 0) = 1.0;  // robot 3 measures robot 0's private state instead of the first common one
+  expectAllRobotsMatchTheReference(extra_row, "random, one robot with another measurement");
+  EXPECT_FALSE(computeInvariantZerosAll(paperPlant().A, paperPlant().B, {paperPlant().C[0]})[0].ok);
+}
+
 TEST(InvariantZeros, RejectsBadInput)
 {
   const ZerosResult bad = computeInvariantZeros(Matrix::Zero(3, 3), Matrix::Zero(2, 1), Matrix::Zero(1, 3));
@@ -352,6 +499,7 @@ TEST(FixedModes, ConstructedSystemHasOne)
   const FixedModesResult by_random = computeDecentralizedFixedModes(a, b, c, 0);
   ASSERT_TRUE(by_random.ok) << by_random.message;
   EXPECT_NE(by_random.message.find("random"), std::string::npos);
+  EXPECT_NE(by_random.message.find("4 of at most 4 trials"), std::string::npos) << by_random.message;
   ASSERT_EQ(by_random.fixed_modes.size(), 1);
   EXPECT_LT(std::abs(by_random.fixed_modes(0)), 1e-6);
   // Letting station 2 also see x2 closes a loop through the mode and frees it.
@@ -397,6 +545,8 @@ TEST(FixedModes, NoneForPaperAndChains)
     const FixedModesResult random = computeDecentralizedFixedModes(chain.A, chain.B, chain.C, 0, 7);
     ASSERT_TRUE(random.ok);
     EXPECT_EQ(random.fixed_modes.size(), 0) << robots << " robots, random gains";
+    // No eigenvalue survives the first trial, so the other three are not needed.
+    EXPECT_NE(random.message.find("1 of at most 4 trials"), std::string::npos) << random.message;
   }
 }
 

@@ -68,9 +68,26 @@ struct ZerosResult
 };
 
 /// invariantZeros with input validation and a reason on failure. When C selects distinct states (one non-zero
-/// per row), AB08ND runs on the equivalent pencil of the unmeasured states only, (A22, B2, A12, B1) with
-/// feedthrough B1: same finite zeros and multiplicities, n - p instead of n states. Otherwise the full pencil.
+/// per row), the zeros are those of the equivalent system of the unmeasured states only, (A22, B2, A12, B1)
+/// with feedthrough B1: same finite zeros and multiplicities, n - p instead of n states. When moreover every
+/// unmeasured state is driven by an input of its own (B2 selects distinct inputs, one non-zero per row, as in
+/// the platoon models), those inputs are eliminated too and AG08BD works on the p x m pencil
+/// [A12 - G1 A22 + s G1, B1_rest] (G1 = B1's actuating columns scaled by B2's entries). Otherwise AB08ND on
+/// the reduced system, or on the full pencil when C is not a selection.
 ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c);
+
+/// computeInvariantZeros(A, B_rest_i, C_i) for every robot i of one plant (B_rest_i = the other robots' inputs,
+/// b[i] robot i's, c[i] its outputs), same zeros and normal ranks to rounding. When every C_i is a selection,
+/// every unmeasured state is driven by an input of its own, and the remaining inputs act on the states that
+/// every robot measures only (the platoon models), the constant columns of all robots' pencils are compressed
+/// with one SVD and AG08BD works on a (private + k - rank) x (unmeasured) pencil per robot; any robot that does
+/// not fit takes computeInvariantZeros. One failed result per robot (at least one) for inconsistent sizes.
+std::vector<ZerosResult> computeInvariantZerosAll(const Matrix& a, const std::vector<Matrix>& b,
+                                                  const std::vector<Matrix>& c);
+
+/// Reference path: AB08ND on the reduced system (A22, B2, A12, B1) for a selection C (no input elimination),
+/// the full pencil otherwise.
+ZerosResult computeInvariantZerosReducedPencil(const Matrix& a, const Matrix& b, const Matrix& c);
 
 /// Reference path: AB08ND on the full (n + p) x (n + m) system pencil, whatever C is.
 ZerosResult computeInvariantZerosFullPencil(const Matrix& a, const Matrix& b, const Matrix& c);

@@ -218,10 +218,11 @@ void checkRanks(const PlatoonModel& model, const Matrix& B, DesignOutcome* out)
 /// Invariant zeros of (A, B_ri, C_i) for every robot.
 void computeZeros(const PlatoonModel& model, DesignOutcome* out)
 {
+  const std::vector<ZerosResult> all = computeInvariantZerosAll(model.A, model.B, model.C);
   for (int i = 0; i < model.num_robots; ++i)
   {
     RobotStructure& s = out->structure[i];
-    const ZerosResult zeros = computeInvariantZeros(model.A, model.otherInputs(i), model.C[i]);
+    const ZerosResult& zeros = all[static_cast<size_t>(i)];
     s.zeros_ok = zeros.ok;
     s.zeros = zeros.zeros;
     s.zeros_message = zeros.message;

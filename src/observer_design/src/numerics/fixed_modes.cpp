@@ -154,8 +154,13 @@ FixedModesResult computeDecentralizedFixedModes(const Matrix& a, const std::vect
     std::normal_distribution<double> normal(0.0, 1.0);
     constexpr int TRIALS = 4;
     std::vector<int> survived(clusters.size(), 0);
-    for (int trial = 0; trial < TRIALS; ++trial)
+    // An eigenvalue is fixed only if it survives every trial: once none is left that survived all trials so
+    // far, the remaining trials cannot change the result (the common case, no fixed modes, needs one).
+    bool candidates_left = !clusters.empty();
+    int trials_run = 0;
+    for (int trial = 0; trial < TRIALS && candidates_left; ++trial)
     {
+      ++trials_run;
       Matrix closed = a;
       for (int i = 0; i < stations; ++i)
       {
@@ -180,6 +185,7 @@ FixedModesResult computeDecentralizedFixedModes(const Matrix& a, const std::vect
           ++survived[j];
         }
       }
+      candidates_left = std::any_of(survived.begin(), survived.end(), [&](int s) { return s == trial + 1; });
     }
     for (size_t j = 0; j < clusters.size(); ++j)
     {
@@ -188,7 +194,8 @@ FixedModesResult computeDecentralizedFixedModes(const Matrix& a, const std::vect
         fixed.push_back(clusters[j].value);
       }
     }
-    result.message = "random block-diagonal output feedback, " + std::to_string(TRIALS) + " trials";
+    result.message = "random block-diagonal output feedback, " + std::to_string(trials_run) + " of at most " +
+                     std::to_string(TRIALS) + " trials";
   }
   ComplexVector out(static_cast<Eigen::Index>(fixed.size()));
   for (size_t k = 0; k < fixed.size(); ++k)

@@ -236,28 +236,35 @@ std::vector<internal::EigenCluster> pencilZeros(const ReducedProblem& reduced, d
 {
   const Eigen::Index rho = reduced.t.rows(), c = reduced.t.cols();
   const double ratio = (reduced.t.norm() + 1e-300) / (reduced.s.norm() + 1e-300);
-  // Normal rank at two fixed, unremarkable real points (hitting a zero exactly has probability zero).
-  *normal_rank = std::max(qrRank(reduced.t - 0.7316931 * ratio * reduced.s, tolerance),
-                          qrRank(reduced.t + 1.3713559 * ratio * reduced.s, tolerance));
-  const Eigen::Index nu = *normal_rank;
   std::vector<internal::EigenCluster> out;
+  ComplexVector values;
+  bool regular_square = false;
+  if (rho == c && rho > 0)
+  {
+    // A square pencil with a well-conditioned S~ is regular of normal rank rho (det(T~ - lambda S~) has the
+    // leading coefficient det S~ != 0), and it is the standard problem S~^-1 T~ (LAPACK's QR is several times
+    // faster than QZ). No rank tests at sample points are needed then.
+    Eigen::ColPivHouseholderQR<Matrix> s_qr(reduced.s);
+    const Vector pivots = s_qr.matrixQR().diagonal().cwiseAbs();
+    if (pivots.minCoeff() > 1e-3 * pivots.maxCoeff())
+    {
+      *normal_rank = static_cast<int>(rho);
+      regular_square = true;
+      values = sortedEigenvalues(s_qr.solve(reduced.t));
+    }
+  }
+  if (!regular_square)
+  {
+    // Normal rank at two fixed, unremarkable real points (hitting a zero exactly has probability zero).
+    *normal_rank = std::max(qrRank(reduced.t - 0.7316931 * ratio * reduced.s, tolerance),
+                            qrRank(reduced.t + 1.3713559 * ratio * reduced.s, tolerance));
+  }
+  const Eigen::Index nu = *normal_rank;
   if (nu == 0)
   {
     return out;
   }
-  const bool regular_square = rho == nu && c == nu;
-  ComplexVector values;
-  if (regular_square)
-  {
-    // A well-conditioned S~ turns the pencil into the standard problem S~^-1 T~ (LAPACK's QR is several
-    // times faster than QZ); otherwise QZ, which also handles infinite eigenvalues.
-    Eigen::ColPivHouseholderQR<Matrix> s_qr(reduced.s);
-    const Vector pivots = s_qr.matrixQR().diagonal().cwiseAbs();
-    if (pivots.size() > 0 && pivots.minCoeff() > 1e-3 * pivots.maxCoeff())
-    {
-      values = sortedEigenvalues(s_qr.solve(reduced.t));
-    }
-  }
+  regular_square = regular_square || (rho == nu && c == nu);
   if (values.size() == 0)
   {
     Matrix t_square = reduced.t, s_square = reduced.s;

@@ -28,6 +28,14 @@ extern "C"
                const int* lda, double* b, const int* ldb, double* wr, double* wi, int* nfp, int* nap, int* nup,
                double* f, const int* ldf, double* z, const int* ldz, const double* tol, double* dwork,
                const int* ldwork, int* iwarn, int* info, std::size_t);
+  void ag08bd_(const char* equil, const int* l, const int* n, const int* m, const int* p, double* a, const int* lda,
+               double* e, const int* lde, double* b, const int* ldb, double* c, const int* ldc, const double* d,
+               const int* ldd, int* nfz, int* nrank, int* niz, int* dinfz, int* nkror, int* ninfe, int* nkrol,
+               int* infz, int* kronr, int* infe, int* kronl, const double* tol, int* iwork, double* dwork,
+               const int* ldwork, int* info, std::size_t);
+  void dggev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* b, const int* ldb,
+              double* alphar, double* alphai, double* beta, double* vl, const int* ldvl, double* vr, const int* ldvr,
+              double* work, const int* lwork, int* info, std::size_t, std::size_t);
   void ab08nd_(const char* equil, const int* n, const int* m, const int* p, const double* a, const int* lda,
                const double* b, const int* ldb, const double* c, const int* ldc, const double* d, const int* ldd,
                int* nu, int* rank, int* dinfz, int* nkror, int* nkrol, int* infz, int* kronr, int* kronl, double* af,
@@ -555,6 +563,106 @@ ZerosResult zerosOfSystemPencil(const Matrix& a, const Matrix& b, const Matrix& 
   return result;
 }
 
+/// Above this reciprocal condition number of Ef, the regular pencil Af - lambda Ef is solved as the standard
+/// problem Ef^-1 Af (eigenvalue errors about eps / rcond relative); below it by QZ.
+constexpr double STANDARD_PROBLEM_MIN_RCOND = 1e-5;
+
+/// Eigenvalues of the regular pencil Af - lambda Ef with Ef invertible (as AG08BD returns it), infinite ones
+/// dropped, sorted. LAPACK's QR on Ef^-1 Af is several times faster than QZ; QZ (dggev) when Ef is ill
+/// conditioned.
+ComplexVector regularPencilEigenvalues(const Matrix& af, const Matrix& ef)
+{
+  const int n = static_cast<int>(af.rows());
+  if (n == 0)
+  {
+    return ComplexVector();
+  }
+  const Eigen::PartialPivLU<Matrix> lu(ef);
+  if (lu.rcond() > STANDARD_PROBLEM_MIN_RCOND)
+  {
+    const ComplexVector values = sortedEigenvalues(lu.solve(af));
+    if (values.size() == n)
+    {
+      return values;
+    }
+  }
+  Matrix a_work = af, e_work = ef;
+  std::vector<double> alphar(static_cast<size_t>(n)), alphai(static_cast<size_t>(n)), beta(static_cast<size_t>(n));
+  double dummy = 0.0, optimal = 0.0;
+  int one = 1, lwork = -1, info = 0;
+  dggev_("N", "N", &n, a_work.data(), &n, e_work.data(), &n, alphar.data(), alphai.data(), beta.data(), &dummy, &one,
+         &dummy, &one, &optimal, &lwork, &info, 1, 1);
+  lwork = std::max(8 * n + 16, static_cast<int>(optimal));
+  std::vector<double> work(static_cast<size_t>(lwork));
+  dggev_("N", "N", &n, a_work.data(), &n, e_work.data(), &n, alphar.data(), alphai.data(), beta.data(), &dummy, &one,
+         &dummy, &one, work.data(), &lwork, &info, 1, 1);
+  if (info != 0)
+  {
+    return ComplexVector();
+  }
+  const double infinite_threshold = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + ef.norm());
+  std::vector<std::complex<double>> finite;
+  for (size_t k = 0; k < beta.size(); ++k)
+  {
+    if (std::abs(beta[k]) > infinite_threshold)
+    {
+      finite.emplace_back(alphar[k] / beta[k], alphai[k] / beta[k]);
+    }
+  }
+  ComplexVector values(static_cast<Eigen::Index>(finite.size()));
+  for (size_t k = 0; k < finite.size(); ++k)
+  {
+    values(static_cast<Eigen::Index>(k)) = finite[k];
+  }
+  return sortedSpectrum(values);
+}
+
+/// Finite zeros of the pencil [G0 + s G1, N0] (p rows, n2 + m2 columns, N0 constant) by AG08BD on the
+/// descriptor system (A - s E, B) = (G0 + s G1, N0) with no outputs; normal_rank is the normal rank of the
+/// pencil. Inputs already validated.
+ZerosResult zerosOfDescriptorPencil(const Matrix& g0, const Matrix& g1, const Matrix& n0)
+{
+  ZerosResult result;
+  const int l = static_cast<int>(g0.rows()), n = static_cast<int>(g0.cols()), m = static_cast<int>(n0.cols());
+  const int p = 0, ld = std::max(1, l), ldc = 1, ldd = 1;
+  std::vector<double> a_f = fortranArray(g0, ld, n), e_f = fortranArray(-g1, ld, n), b_f = fortranArray(n0, ld, m);
+  std::vector<double> c_f(static_cast<size_t>(std::max(1, n)), 0.0), d_f(static_cast<size_t>(std::max(1, m)), 0.0);
+  std::vector<int> infz(static_cast<size_t>(n + 1)), kronr(static_cast<size_t>(n + m + 1)),
+      infe(static_cast<size_t>(1 + std::min(l + p, n + m))), kronl(static_cast<size_t>(l + p + 1)),
+      iwork(static_cast<size_t>(n + std::max(1, m)));
+  const double tol = 0.0;  // SLICOT default, (L + P)(N + M) eps
+  int nfz = 0, nrank = 0, niz = 0, dinfz = 0, nkror = 0, ninfe = 0, nkrol = 0, info = 0;
+  const int big = std::max(l + p, n + m);
+  int ldwork = -1;
+  double optimal = 0.0;
+  ag08bd_("N", &l, &n, &m, &p, a_f.data(), &ld, e_f.data(), &ld, b_f.data(), &ld, c_f.data(), &ldc, d_f.data(), &ldd,
+          &nfz, &nrank, &niz, &dinfz, &nkror, &ninfe, &nkrol, infz.data(), kronr.data(), infe.data(), kronl.data(),
+          &tol, iwork.data(), &optimal, &ldwork, &info, 1);
+  ldwork = std::max(big * (n + m) + std::max(1, 5 * big), static_cast<int>(optimal));
+  std::vector<double> dwork(static_cast<size_t>(ldwork));
+  info = 0;
+  ag08bd_("N", &l, &n, &m, &p, a_f.data(), &ld, e_f.data(), &ld, b_f.data(), &ld, c_f.data(), &ldc, d_f.data(), &ldd,
+          &nfz, &nrank, &niz, &dinfz, &nkror, &ninfe, &nkrol, infz.data(), kronr.data(), infe.data(), kronl.data(),
+          &tol, iwork.data(), dwork.data(), &ldwork, &info, 1);
+  if (info != 0)
+  {
+    result.message = "invariant zeros: SLICOT AG08BD failed (INFO = " + std::to_string(info) + ")";
+    return result;
+  }
+  result.ok = true;
+  result.normal_rank = nrank;
+  if (nfz > 0)
+  {
+    result.zeros = regularPencilEigenvalues(fromFortran(a_f, ld, nfz, nfz), fromFortran(e_f, ld, nfz, nfz));
+    if (result.zeros.size() != nfz)
+    {
+      result.ok = false;
+      result.message = "invariant zeros: the eigenvalues of the reduced zero pencil could not be computed";
+    }
+  }
+  return result;
+}
+
 /// Column of the single non-zero entry of each row of C, or an empty vector when C is not a selection of
 /// distinct states (a row with zero or several non-zero entries, or two rows on the same state).
 std::vector<int> selectedStates(const Matrix& c)
@@ -610,7 +718,11 @@ ZerosResult computeInvariantZerosFullPencil(const Matrix& a, const Matrix& b, co
   return zerosOfSystemPencil(a, b, c, Matrix::Zero(c.rows(), b.cols()));
 }
 
-ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
+namespace
+{
+/// computeInvariantZeros, with the elimination of the directly actuated unmeasured states optional (the
+/// reference path computeInvariantZerosReducedPencil goes without it).
+ZerosResult invariantZerosOfSelection(const Matrix& a, const Matrix& b, const Matrix& c, bool eliminate_inputs)
 {
   ZerosResult result;
   result.message = zerosInputError(a, b, c);
@@ -670,7 +782,326 @@ ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix
     result.normal_rank = m == 0 || p == 0 ? 0 : numericalRank(b1);
     return result;
   }
-  return zerosOfSystemPencil(a22, b2, a12, b1);
+  const std::vector<int> actuating = eliminate_inputs ? selectedStates(b2) : std::vector<int>();
+  if (actuating.empty())
+  {
+    return zerosOfSystemPencil(a22, b2, a12, b1);
+  }
+  // Every unmeasured state k is driven by an input of its own: row k of B2 is d_k e_j(k)' (distinct j(k)). In
+  //   [sI - A22, -B2; A12, B1]
+  // the columns j(k) then give u_j(k) = ((sI - A22) x2)_k / d_k, a unimodular (polynomial) column operation
+  // that leaves diag(-D, G(s)) with G(s) = [A12 - G1 A22 + s G1, B1_rest], G1 = B1(:, j) D^-1 and B1_rest the
+  // other input columns. Same finite zeros with the same multiplicities (Smith form), and normal rank n2 +
+  // nrank G(s), so nrank G(s) is the transfer matrix's. G(s) has p rows and m columns instead of n2 + p and
+  // n2 + m, and D^-1 is only a division by each row's single entry.
+  std::vector<bool> is_actuating(static_cast<size_t>(m), false);
+  Matrix g1(p, n2);
+  for (Eigen::Index k = 0; k < n2; ++k)
+  {
+    const int column = actuating[static_cast<size_t>(k)];
+    is_actuating[static_cast<size_t>(column)] = true;
+    g1.col(k) = b1.col(column) / b2(k, column);
+  }
+  Matrix n0(p, m - n2);
+  for (Eigen::Index j = 0, rest = 0; j < m; ++j)
+  {
+    if (!is_actuating[static_cast<size_t>(j)])
+    {
+      n0.col(rest++) = b1.col(j);
+    }
+  }
+  Matrix g0 = a12;
+  if (!a22.isZero(0.0))
+  {
+    g0.noalias() -= g1 * a22;
+  }
+  return zerosOfDescriptorPencil(g0, g1, n0);
+}
+}  // namespace
+
+ZerosResult computeInvariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
+{
+  return invariantZerosOfSelection(a, b, c, true);
+}
+
+ZerosResult computeInvariantZerosReducedPencil(const Matrix& a, const Matrix& b, const Matrix& c)
+{
+  return invariantZerosOfSelection(a, b, c, false);
+}
+
+namespace
+{
+/// A shared compression is used for a robot only when V2(J, :) is clearly of full row rank (its smallest
+/// singular value, a cosine of an angle between unit vectors, above this); otherwise that robot takes the
+/// per-robot path, which decides the rank itself.
+constexpr double SHARED_COMPRESSION_MIN_COSINE = 1e-6;
+
+/// Indices in [0, n) that are not in `members` (a sorted or unsorted list of distinct indices).
+std::vector<int> complementOf(const std::vector<int>& members, int n)
+{
+  std::vector<bool> in(static_cast<size_t>(n), false);
+  for (int k : members)
+  {
+    in[static_cast<size_t>(k)] = true;
+  }
+  std::vector<int> out;
+  for (int k = 0; k < n; ++k)
+  {
+    if (!in[static_cast<size_t>(k)])
+    {
+      out.push_back(k);
+    }
+  }
+  return out;
+}
+
+Matrix submatrix(const Matrix& m, const std::vector<int>& rows, const std::vector<int>& cols)
+{
+  Matrix out(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols.size()));
+  for (size_t j = 0; j < cols.size(); ++j)
+  {
+    for (size_t i = 0; i < rows.size(); ++i)
+    {
+      out(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = m(rows[i], cols[j]);
+    }
+  }
+  return out;
+}
+
+/// Robot i's structure for the shared path: measured states (C_i a selection), the unmeasured ones, the input
+/// column (global) driving each unmeasured state and its entry, and the remaining other-robot input columns.
+struct SelectionStructure
+{
+  bool usable = false;
+  std::vector<int> measured, unmeasured, actuating, rest;
+  std::vector<double> actuating_entry;
+};
+
+SelectionStructure selectionStructure(const Matrix& b_all, const Matrix& c, const std::vector<int>& other_columns)
+{
+  SelectionStructure out;
+  out.measured = selectedStates(c);
+  if (out.measured.empty())
+  {
+    return out;
+  }
+  const int n = static_cast<int>(b_all.rows());
+  out.unmeasured = complementOf(out.measured, n);
+  std::vector<bool> used(static_cast<size_t>(b_all.cols()), false);
+  for (int state : out.unmeasured)
+  {
+    int column = -1;
+    for (int j : other_columns)
+    {
+      if (b_all(state, j) != 0.0)
+      {
+        if (column >= 0)
+        {
+          return out;
+        }
+        column = j;
+      }
+    }
+    if (column < 0 || used[static_cast<size_t>(column)])
+    {
+      return out;
+    }
+    used[static_cast<size_t>(column)] = true;
+    out.actuating.push_back(column);
+    out.actuating_entry.push_back(b_all(state, column));
+  }
+  for (int j : other_columns)
+  {
+    if (!used[static_cast<size_t>(j)])
+    {
+      out.rest.push_back(j);
+    }
+  }
+  out.usable = true;
+  return out;
+}
+}  // namespace
+
+std::vector<ZerosResult> computeInvariantZerosAll(const Matrix& a, const std::vector<Matrix>& b,
+                                                  const std::vector<Matrix>& c)
+{
+  const size_t robots = b.size();
+  const Eigen::Index n = a.rows();
+  bool sizes_ok = robots > 0 && c.size() == robots && a.cols() == n;
+  Eigen::Index m = 0;
+  std::vector<Eigen::Index> offsets;
+  for (size_t i = 0; i < robots && sizes_ok; ++i)
+  {
+    offsets.push_back(m);
+    m += b[i].cols();
+    sizes_ok = b[i].rows() == n && c[i].cols() == n;
+  }
+  if (!sizes_ok)
+  {
+    ZerosResult failed;
+    failed.message = "invariant zeros: need as many C_i as B_i (at least one), all fitting a square A";
+    return std::vector<ZerosResult>(std::max<size_t>(robots, 1), failed);
+  }
+  Matrix b_all(n, m);
+  for (size_t i = 0; i < robots; ++i)
+  {
+    b_all.middleCols(offsets[i], b[i].cols()) = b[i];
+  }
+  std::vector<std::vector<int>> other_columns(robots);
+  for (size_t i = 0; i < robots; ++i)
+  {
+    for (Eigen::Index j = 0; j < m; ++j)
+    {
+      if (j < offsets[i] || j >= offsets[i] + b[i].cols())
+      {
+        other_columns[i].push_back(static_cast<int>(j));
+      }
+    }
+  }
+  const std::vector<int> all_states = complementOf({}, static_cast<int>(n));
+  std::vector<ZerosResult> results(robots);
+  std::vector<bool> done(robots, false);
+  const bool finite = a.allFinite() && b_all.allFinite() &&
+                      std::all_of(c.begin(), c.end(), [](const Matrix& ci) { return ci.allFinite(); });
+  std::vector<SelectionStructure> structure(robots);
+  bool shared = finite && n > 0;
+  for (size_t i = 0; i < robots && shared; ++i)
+  {
+    structure[i] = selectionStructure(b_all, c[i], other_columns[i]);
+    shared = structure[i].usable && !structure[i].unmeasured.empty();
+  }
+  if (shared)
+  {
+    // Robot i's zeros are those of G_i(s) = [A(M_i, U_i) - G1 A22 + s G1, B(M_i, R_i)] (see
+    // computeInvariantZeros; M_i measured, U_i unmeasured states, R_i the other robots' inputs that drive no
+    // unmeasured state). Rows measured by every robot (h) are common: with Y = B(common rows, union of the R_i)
+    // = U S V' and U2 its left null space, if B(private rows, R_i) = 0 and Y(:, R_i) has Y's rank r (V2 of full
+    // row rank on the columns missing from R_i), the row operation diag(I, U') and a unimodular column
+    // elimination with the invertible r x r block U1' Y(:, R_i) leave [G_i(private rows, x2); U2' G_i(common
+    // rows, x2)]: same finite zeros, normal rank r less. One SVD of Y for all robots instead of compressing
+    // the constant columns of every robot's pencil.
+    std::vector<int> common;
+    for (Eigen::Index state = 0; state < n; ++state)
+    {
+      bool everywhere = true;
+      for (size_t i = 0; i < robots && everywhere; ++i)
+      {
+        everywhere = std::find(structure[i].measured.begin(), structure[i].measured.end(), state) !=
+                     structure[i].measured.end();
+      }
+      if (everywhere)
+      {
+        common.push_back(static_cast<int>(state));
+      }
+    }
+    std::vector<int> union_rest;
+    {
+      std::vector<bool> in(static_cast<size_t>(m), false);
+      for (const auto& s : structure)
+      {
+        for (int j : s.rest)
+        {
+          in[static_cast<size_t>(j)] = true;
+        }
+      }
+      for (Eigen::Index j = 0; j < m; ++j)
+      {
+        if (in[static_cast<size_t>(j)])
+        {
+          union_rest.push_back(static_cast<int>(j));
+        }
+      }
+    }
+    const Matrix y = submatrix(b_all, common, union_rest);
+    Eigen::BDCSVD<Matrix> svd(y, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const int rank_y = y.size() == 0 ? 0 : rankFromSingularValues(svd.singularValues(), DEFAULT_RANK_TOLERANCE);
+    const Matrix u2 = svd.matrixU().rightCols(y.rows() - rank_y);
+    const Matrix v2 = svd.matrixV().rightCols(y.cols() - rank_y);
+    const Matrix u2t_a = u2.transpose() * submatrix(a, common, all_states);
+    const Matrix u2t_b = u2.transpose() * submatrix(b_all, common, complementOf({}, static_cast<int>(m)));
+    std::vector<int> position_in_union(static_cast<size_t>(m), -1);
+    for (size_t k = 0; k < union_rest.size(); ++k)
+    {
+      position_in_union[static_cast<size_t>(union_rest[k])] = static_cast<int>(k);
+    }
+    for (size_t i = 0; i < robots; ++i)
+    {
+      const SelectionStructure& s = structure[i];
+      std::vector<int> private_rows;
+      for (int state : s.measured)
+      {
+        if (!std::binary_search(common.begin(), common.end(), state))
+        {
+          private_rows.push_back(state);
+        }
+      }
+      bool fits = submatrix(b_all, private_rows, s.rest).isZero(0.0);
+      // Columns of the union missing from R_i: V2 must have full row rank there.
+      std::vector<bool> in_rest(static_cast<size_t>(m), false);
+      for (int j : s.rest)
+      {
+        in_rest[static_cast<size_t>(j)] = true;
+      }
+      std::vector<int> missing;
+      for (int j : union_rest)
+      {
+        if (!in_rest[static_cast<size_t>(j)])
+        {
+          missing.push_back(position_in_union[static_cast<size_t>(j)]);
+        }
+      }
+      if (fits && !missing.empty())
+      {
+        if (static_cast<Eigen::Index>(missing.size()) > v2.cols())
+        {
+          fits = false;
+        }
+        else
+        {
+          const Vector cosines =
+              Eigen::JacobiSVD<Matrix>(submatrix(v2, missing, complementOf({}, static_cast<int>(v2.cols()))))
+                  .singularValues();
+          fits = cosines.size() == static_cast<Eigen::Index>(missing.size()) &&
+                 cosines.minCoeff() > SHARED_COMPRESSION_MIN_COSINE;
+        }
+      }
+      if (!fits)
+      {
+        continue;
+      }
+      const Eigen::Index n2 = static_cast<Eigen::Index>(s.unmeasured.size());
+      const Eigen::Index rows = static_cast<Eigen::Index>(private_rows.size()) + u2.cols();
+      Matrix g1(rows, n2), g0(rows, n2);
+      const Matrix a22 = submatrix(a, s.unmeasured, s.unmeasured);
+      for (Eigen::Index k = 0; k < n2; ++k)
+      {
+        const int column = s.actuating[static_cast<size_t>(k)], state = s.unmeasured[static_cast<size_t>(k)];
+        const double entry = s.actuating_entry[static_cast<size_t>(k)];
+        for (size_t r = 0; r < private_rows.size(); ++r)
+        {
+          g1(static_cast<Eigen::Index>(r), k) = b_all(private_rows[r], column) / entry;
+          g0(static_cast<Eigen::Index>(r), k) = a(private_rows[r], state);
+        }
+        g1.col(k).tail(u2.cols()) = u2t_b.col(column) / entry;
+        g0.col(k).tail(u2.cols()) = u2t_a.col(state);
+      }
+      if (!a22.isZero(0.0))
+      {
+        g0.noalias() -= g1 * a22;
+      }
+      results[i] = zerosOfDescriptorPencil(g0, g1, Matrix(rows, 0));
+      results[i].normal_rank += rank_y;
+      done[i] = results[i].ok;
+    }
+  }
+  for (size_t i = 0; i < robots; ++i)
+  {
+    if (!done[i])
+    {
+      results[i] = computeInvariantZeros(a, submatrix(b_all, all_states, other_columns[i]), c[i]);
+    }
+  }
+  return results;
 }
 
 ComplexVector invariantZeros(const Matrix& a, const Matrix& b, const Matrix& c)
