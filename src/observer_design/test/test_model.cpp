@@ -175,8 +175,8 @@ TEST(PlatoonModel, ZerosOfAllRobotsAtOnceMatchThePerRobotPencils)
       chain.push_back({j - 1, j});
       star.push_back({0, j});
     }
-    const observer_design::PlatoonModel chain_model =
-        observer_design::buildPlatoonModel(observer_design::generatedPlatoonH(n_robots, chain, 0.2, 0.5), n_robots, 2.0);
+    const observer_design::PlatoonModel chain_model = observer_design::buildPlatoonModel(
+        observer_design::generatedPlatoonH(n_robots, chain, 0.2, 0.5), n_robots, 2.0);
     expectAllZerosMatchThePerRobotReference(chain_model, std::to_string(n_robots) + "-robot chain");
     const std::vector<observer_design::ZerosResult> zeros =
         observer_design::computeInvariantZerosAll(chain_model.A, chain_model.B, chain_model.C);
@@ -224,8 +224,8 @@ TEST(PlatoonModel, ZerosOfAllRobotsAtOnceMatchThePerRobotPencils)
         h.data()[e] = normal(generator);
       }
       expectAllZerosMatchThePerRobotReference(observer_design::buildPlatoonModel(h, n_robots, 1.5),
-                                              "random H, N = " + std::to_string(n_robots) + ", k = " +
-                                                  std::to_string(k));
+                                              "random H, N = " + std::to_string(n_robots) +
+                                                  ", k = " + std::to_string(k));
     }
   }
 }

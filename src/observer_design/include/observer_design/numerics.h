@@ -43,9 +43,10 @@ Matrix pseudoInverse(const Matrix& m, double relative_tolerance = DEFAULT_RANK_T
 struct FeedbackResult
 {
   bool ok = false;
-  std::string message;  ///< why it failed, or what was done (e.g. "B compressed from rank 4 to 3")
-  Matrix F;             ///< u = F x
-  Matrix P;             ///< Riccati solution (LQR only, else empty)
+  std::string message;                    ///< why it failed, or what was done (e.g. "B compressed from rank 4 to 3")
+  Matrix F;                               ///< u = F x
+  Matrix P;                               ///< Riccati solution (LQR only, else empty)
+  ComplexVector closed_loop_eigenvalues;  ///< sortedEigenvalues(A + B F) when it was computed (LQR), else empty
 };
 
 /// Continuous LQR, minimising int x'Qx + u'Ru, via SLICOT SB02OD. Accepts a rank-deficient B (R > 0).

@@ -303,6 +303,7 @@ bool designController(const ControllerSpec& c, const PlatoonModel& model, const 
       return infeasible(out, "LQR failed: " + lqr.message);
     }
     *F = lqr.F;
+    out->controller_eigenvalues = lqr.closed_loop_eigenvalues;  // sortedEigenvalues(A + B F), computed once
   }
   else if (c.method == ControllerMethod::POLES)
   {
@@ -319,7 +320,10 @@ bool designController(const ControllerSpec& c, const PlatoonModel& model, const 
     *F = c.F;
     out->controller_message = "F as given in the spec";
   }
-  out->controller_eigenvalues = sortedEigenvalues(model.A + B * *F);
+  if (out->controller_eigenvalues.size() == 0)
+  {
+    out->controller_eigenvalues = sortedEigenvalues(model.A + B * *F);
+  }
   if (!c.expected_poles.empty())
   {
     out->expected_poles_distance =

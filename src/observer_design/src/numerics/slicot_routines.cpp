@@ -197,7 +197,8 @@ FeedbackResult finishLqr(const Matrix& a, const Matrix& b, const Matrix& q, cons
   const Matrix residual = a.transpose() * x + x * a - xb * r_llt.solve(xb.transpose()) + q;
   const double residual_scale = 1.0 + q.norm() + 2.0 * a.norm() * x.norm() + (-xb * result.F).norm();
   const double relative_residual = residual.norm() / residual_scale;
-  const double abscissa = maxRealPart(sortedEigenvalues(a + b * result.F));
+  result.closed_loop_eigenvalues = sortedEigenvalues(a + b * result.F);
+  const double abscissa = maxRealPart(result.closed_loop_eigenvalues);
   std::ostringstream note;
   note << "LQR via SLICOT " << solution.routine << ": relative Riccati residual " << relative_residual << ", rcond "
        << solution.rcond << ", max Re eig(A+BF) " << abscissa;
@@ -580,7 +581,7 @@ ComplexVector regularPencilEigenvalues(const Matrix& af, const Matrix& ef)
   const Eigen::PartialPivLU<Matrix> lu(ef);
   if (lu.rcond() > STANDARD_PROBLEM_MIN_RCOND)
   {
-    const ComplexVector values = sortedEigenvalues(lu.solve(af));
+    ComplexVector values = sortedEigenvalues(lu.solve(af));
     if (values.size() == n)
     {
       return values;
@@ -986,8 +987,8 @@ std::vector<ZerosResult> computeInvariantZerosAll(const Matrix& a, const std::ve
       bool everywhere = true;
       for (size_t i = 0; i < robots && everywhere; ++i)
       {
-        everywhere = std::find(structure[i].measured.begin(), structure[i].measured.end(), state) !=
-                     structure[i].measured.end();
+        everywhere =
+            std::find(structure[i].measured.begin(), structure[i].measured.end(), state) != structure[i].measured.end();
       }
       if (everywhere)
       {
