@@ -17,6 +17,18 @@
   <arg name="timeout" default="0.3" doc="input age at which a robot stops [s]"/>
   <arg name="safety" default="true" doc="whether the robots run the sonar safety layer (the centralised baseline
        then commands safety_demand)"/>
+  <!-- A lossy wireless link (docs/link_emulator.md) emulated on a wired lab: on the broadcast, and with
+       command_link on the centralised baseline's commands (its per-robot link nodes are the including file's). -->
+  <arg name="link" default="false" doc="a link emulator between the broadcaster and the robots"/>
+  <arg name="link_delay" default="0.0" doc="[s] mean one-way delay"/>
+  <arg name="link_jitter" default="0.0" doc="[s] standard deviation of the jitter"/>
+  <arg name="link_loss" default="0.0" doc="probability that a message is lost"/>
+  <arg name="link_reorder" default="0.0"/>
+  <arg name="link_reorder_delay" default="0.0" doc="[s]"/>
+  <arg name="link_seed" default="1"/>
+  <arg name="link_outages" default="[]" doc="[[start, duration], ...] s from the first broadcast"/>
+  <arg name="command_link" default="false" doc="centralized: the baseline publishes ROBOT/(safety_demand or cmd_vel)_sent
+       for a link node per robot"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/formation_hw_$(arg scenario).bag"/>
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
@@ -34,6 +46,20 @@
     <param name="pose_source" value="$(arg pose_source)"/>
     <param name="pose_topic_pattern" value="$(arg pose_topic_pattern)"/>
     <param name="odometry_topic_pattern" value="$(arg odometry_topic_pattern)"/>
+    <param if="$(arg link)" name="state_topic" value="/platoon/state_sent"/>
+  </node>
+  <node if="$(arg link)" pkg="formation_control" type="link_emulator" name="link" ns="/platoon" output="screen"
+        required="true">
+    <remap from="/platoon/in" to="/platoon/state_sent"/>
+    <remap from="/platoon/out" to="/platoon/state"/>
+    <param name="type" value="formation_control/PlatoonState"/>
+    <param name="delay" value="$(arg link_delay)"/>
+    <param name="jitter" value="$(arg link_jitter)"/>
+    <param name="loss" value="$(arg link_loss)"/>
+    <param name="reorder" value="$(arg link_reorder)"/>
+    <param name="reorder_delay" value="$(arg link_reorder_delay)"/>
+    <param name="seed" value="$(arg link_seed)"/>
+    <rosparam param="outages" subst_value="true">$(arg link_outages)</rosparam>
   </node>
   <node pkg="formation_control" type="formation_sequencer" name="formation_sequencer" output="screen"
         required="true"/>
@@ -41,8 +67,10 @@
         name="centralized_controller" output="screen" required="true">
     <param name="rate" value="$(arg rate)"/>
     <param name="timeout" value="$(arg timeout)"/>
-    <param if="$(arg safety)" name="command_topic" value="safety_demand"/>
+    <param name="command_topic" value="$(eval ('safety_demand' if safety else 'cmd_vel') + ('_sent' if command_link else ''))"/>
     <param if="$(arg safety)" name="applied_topic" value="safety_applied"/>
+    <param name="compensate_broadcast_age" value="$(arg link)"/>
+    <param if="$(arg command_link)" name="command_latency" value="$(arg link_delay)"/>
   </node>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
         args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(odom|pose|cmd_vel|observer_state|battery|safety_demand|safety_intervention_time)'"/>

@@ -226,6 +226,9 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=tf DEPENDENCIES formation_checker)
       add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS pose_source:=pose_topic mode:=centralized
                   DEPENDENCIES formation_checker)
+      # Over an emulated wireless link (50 ms, 20 ms jitter, 10 % loss) on the broadcast and on every command.
+      add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS variant:=link mode:=centralized
+                  DEPENDENCIES formation_checker)
       # The commands of docs/deployment.md, read from the page, against emulated robots.
       catkin_run_tests_target("python" "deployment_commands" "rosunit-test_deployment_commands.xml"
         COMMAND "/usr/bin/python3 ${FC_SYSTEM_TEST_DIR}/fleet/test_deployment_commands.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_deployment_commands.xml"

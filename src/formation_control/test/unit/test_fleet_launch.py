@@ -117,6 +117,22 @@ class FleetChecks(unittest.TestCase):
         data["robots"][1]["subtype"] = "pioneer"
         self.refused(data, "robots[1].subtype", "amigo, amigo-sh")
 
+    def test_an_emulated_link_goes_on_the_broadcast_and_the_central_commands(self):
+        self.refused(fleet_of(link={"loss": 1.5}), "link.loss", "[0, 1]")
+        self.refused(fleet_of(link={"delay": "50ms"}), "link.delay", "seconds")
+        self.refused(fleet_of(link={"outages": [[1.0]]}), "link.outages", "[start, duration]")
+        self.refused(fleet_of(link={"latency": 0.1}), "link.latency", "unknown key")
+        fleet = self.checked(fleet_of(link={"delay": 0.05, "jitter": 0.02, "loss": 0.1, "seed": 7}))
+        central = fleet_launch.launch_xml(fleet, SPEC, os.path.join(REPO, "launch"), {"mode": "centralized"})
+        self.assertIn('<arg name="link_loss" value="0.1"/>', central)
+        self.assertIn('<arg name="command_link" value="true"/>', central)
+        self.assertEqual(central.count('type="link_emulator" name="command_link"'), 4)  # one link per robot's command
+        self.assertIn('<remap from="out" to="safety_demand"/>', central)
+        self.assertIn('<param name="seed" value="11"/>', central)  # robot4: seed + 1 + 3
+        decentralized = fleet_launch.launch_xml(fleet, SPEC, os.path.join(REPO, "launch"), {})
+        self.assertIn('<arg name="command_link" value="false"/>', decentralized)
+        self.assertNotIn('type="link_emulator"', decentralized)  # each robot's command stays on its machine
+
     def test_remote_robots_need_an_environment_loader(self):
         data = fleet_of()
         del data["env_loader"]
