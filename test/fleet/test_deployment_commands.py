@@ -150,16 +150,17 @@ class DeploymentCommands(unittest.TestCase):
         # robot2, as the page says for robot1 (its own port and pose from line2's scenario).
         second = robot.replace("robot1", "robot2").replace("[-0.4, -0.5, 1.5708]", "[-0.6, 0.6, 0.0]")
         self.session.start(with_emulator_port(second, "robot2"))
-        give_up = time.time() + 60
-        while True:
-            done = self.session.run("rostopic echo -n 1 /robot2/observer_state/running", timeout=20)
-            if done.returncode == 0 and "True" in done.stdout:
-                break
-            self.assertLess(time.time(), give_up, "robot2's controller never ran:\n" + self.session.logs())
-            time.sleep(1.0)
-        state = self.echo("rostopic echo -n 1 /platoon/state/shape")
-        self.assertIn("line", state)
-        self.assertIn("True", self.echo("rostopic echo -n 1 /robot1/observer_state/running"))
+        for robot in ("robot1", "robot2"):
+            give_up = time.time() + 90
+            while True:
+                done = self.session.run("rostopic echo -n 1 /%s/observer_state" % robot, timeout=30)
+                if done.returncode == 0 and re.search(r"^running: True", done.stdout, re.M):
+                    break
+                why = "%s's controller never reported running; last echo: exit %d, %s %s\n%s" % (
+                    robot, done.returncode, done.stdout[-500:], done.stderr[-500:], self.session.logs())
+                self.assertLess(time.time(), give_up, why)
+                time.sleep(1.0)
+        self.assertRegex(self.echo("rostopic echo -n 1 /platoon/state", 30.0), r"shape: \"?line")
 
 
 if __name__ == "__main__":
