@@ -22,97 +22,15 @@ import argparse
 import json
 import math
 import os
-import re
-import signal
 import subprocess
 import sys
 import time
-import xml.etree.ElementTree as ElementTree
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from perturbation_benchmark import checker_report, stop, test_verdict  # noqa: E402  (one parser of the checker)
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", ".."))
 MODES = ["centralized", "decentralized"]
-ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
-NUMBER = r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)"
-EVENT = re.compile(r"event (\d+) at t = " + NUMBER + r" s, shape '([^']*)': below tolerance " + NUMBER +
-                   r" s after the event, max error after settle_time " + NUMBER + r" \((\d+) samples\)")
-FINAL = re.compile(r"final formation error " + NUMBER)
-SPURIOUS = re.compile(r"controller stops without a disturbance \(loop did not keep up\): (\d+)")
-SAFETY = re.compile(r"safety layer intervention time:(.*)")
-SAFETY_ROBOT = re.compile(r"\S+ " + NUMBER + r" s")
-HEADER = re.compile(r"formation check '([^']*)': (\d+) windows, tolerance " + NUMBER + r", settle_time " + NUMBER)
-
-
-def parse_checker(text):
-    """The checker's numbers from its console text (the last report in it); None when it is not there."""
-    text = ANSI.sub("", text)
-    header = None
-    for m in HEADER.finditer(text):
-        header = m
-    if header is None:
-        return None
-    text = text[header.start():]
-    report = {"settle_time": float(header.group(4)), "events": [], "final_error": None, "spurious_stops": None,
-              "intervention": None}
-    seen = set()
-    for m in EVENT.finditer(text):
-        k = int(m.group(1))
-        if k in seen:
-            break
-        seen.add(k)
-        report["events"].append({"k": k, "shape": m.group(3), "converged_after": float(m.group(4)),
-                                 "max_error_settled": float(m.group(5))})
-    m = FINAL.search(text)
-    if m:
-        report["final_error"] = float(m.group(1))
-    m = SPURIOUS.search(text)
-    if m:
-        report["spurious_stops"] = int(m.group(1))
-    m = SAFETY.search(text)
-    if m:
-        report["intervention"] = sum(float(r.group(1)) for r in SAFETY_ROBOT.finditer(m.group(1)))
-    return report
-
-
-def checker_report(stdout, log_dir):
-    """From rostest --text's output, else from the checker's log files of the run."""
-    report = parse_checker(stdout)
-    if report is not None:
-        return report
-    for root, _, files in os.walk(log_dir):
-        for name in sorted(files):
-            try:
-                with open(os.path.join(root, name), errors="replace") as f:
-                    report = parse_checker(f.read())
-            except OSError:
-                continue
-            if report is not None:
-                return report
-    return None
-
-
-def test_verdict(results_dir):
-    """True when the checker's gtest XML holds tests and no failure (rostest --text always exits 0)."""
-    for root, _, files in os.walk(results_dir):
-        for name in sorted(files):
-            if not (name.startswith("rosunit-") and name.endswith(".xml")):
-                continue
-            try:
-                suite = ElementTree.parse(os.path.join(root, name)).getroot()
-            except (OSError, ElementTree.ParseError):
-                continue
-            bad = int(suite.get("failures", "0")) + int(suite.get("errors", "0"))
-            return int(suite.get("tests", "0")) > 0 and bad == 0
-    return False
-
-
-def stop(proc):
-    """Ends a rostest (its own process group) and returns its output."""
-    os.killpg(proc.pid, signal.SIGINT)
-    try:
-        return proc.communicate(timeout=20)[0] or ""
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        return proc.communicate()[0] or ""
 
 
 def timeout_for(args, delay):
@@ -148,10 +66,13 @@ def run_one(args, mode, delay, loss):
         raise
     with open(os.path.join(run_dir, "rostest.log"), "w") as f:
         f.write(" ".join(cmd) + "\n" + stdout)
+    ok, _ = test_verdict(os.path.join(run_dir, "test_results"), stdout)
+    report, _ = checker_report(stdout, os.path.join(run_dir, "log"))
+    if report is not None:
+        # The safety layers' time summed over the robots (it slows the formation while robots are close).
+        report["intervention"] = sum(v for v in report["intervention"].values() if v is not None)
     return {"scenario": args.scenario, "mode": mode, "delay": delay, "loss": loss, "jitter_ratio": args.jitter_ratio,
-            "timeout": timeout_for(args, delay),
-            "ok": test_verdict(os.path.join(run_dir, "test_results")), "wall": time.time() - start,
-            "report": checker_report(stdout, os.path.join(run_dir, "log"))}
+            "timeout": timeout_for(args, delay), "ok": ok, "wall": time.time() - start, "report": report}
 
 
 def cell(result):

@@ -184,6 +184,7 @@ DISTANCE = re.compile(r"min centre distance " + NUMBER + r" m, collisions (\d+)"
 SPURIOUS = re.compile(r"controller stops without a disturbance \(loop did not keep up\): (\d+)")
 WALL = re.compile(r"closest approach to a wall or box " + NUMBER + r" m")
 EXPECTING = re.compile(r"expecting a collision: collisions (\d+), min centre distance " + NUMBER)
+FINAL = re.compile(r"final formation error " + NUMBER)
 
 
 def parse_checker(text):
@@ -197,7 +198,10 @@ def parse_checker(text):
     text = text[header.start():]
     report = {"tolerance": float(header.group(3)), "settle_time": float(header.group(4)), "events": [],
               "intervention": {}, "collisions": None, "min_distance": None, "spurious_stops": None,
-              "wall_distance": None}
+              "wall_distance": None, "final_error": None}
+    m = FINAL.search(text)
+    if m:
+        report["final_error"] = float(m.group(1))
     m = SPURIOUS.search(text)
     if m:
         report["spurious_stops"] = int(m.group(1))
