@@ -5,6 +5,8 @@
 
 #include <formation_design/design_file.h>
 
+#include "scenario_sets.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,43 +23,11 @@ using formation_design::Design;
 using observer_design::FormationSpec;
 using observer_design::Matrix;
 
-const std::vector<std::string> SCENARIOS = {"turn5", "switch3", "wedge3", "room_track3"};
+const std::vector<std::string>& SCENARIOS = testScenarios();
 
 /// The pipeline's acceptance tolerances (observer_design): exact observers to 1e-9 (1 + size of the terms),
 /// eig(M) = eig(A + B F) U eig(E_i) to 1e-8 (1 + max |eig(A + B F)|).
 constexpr double RESIDUAL_TOLERANCE = 1e-9;
-
-FormationSpec loadScenario(const std::string& name)
-{
-  const auto parsed = observer_design::parseSpecFile(std::string(SCENARIO_DIR) + "/" + name + ".yaml");
-  EXPECT_TRUE(parsed.ok()) << parsed.errorText();
-  return parsed.spec;
-}
-
-std::vector<std::vector<std::string>> oneAndTwoLosses(const std::vector<std::string>& team)
-{
-  std::vector<std::vector<std::string>> sets;
-  const int n = static_cast<int>(team.size());
-  for (int a = 0; a < n; ++a)
-  {
-    for (int b = a; b < n; ++b)
-    {
-      std::vector<std::string> remaining;
-      for (int i = 0; i < n; ++i)
-      {
-        if (i != a && i != b)
-        {
-          remaining.push_back(team[i]);
-        }
-      }
-      if (!remaining.empty())
-      {
-        sets.push_back(remaining);
-      }
-    }
-  }
-  return sets;
-}
 
 std::vector<std::complex<double>> sortedValues(const Eigen::VectorXcd& values)
 {

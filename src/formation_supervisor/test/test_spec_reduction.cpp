@@ -1,6 +1,8 @@
 // reduceSpec: the rules of README.md "Reduction rules" on the repository's scenarios and on small specs.
 #include <formation_supervisor/spec_reduction.h>
 
+#include "scenario_sets.h"
+
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -18,40 +20,7 @@ using observer_design::FormationSpec;
 using observer_design::parseSpecFile;
 using observer_design::parseSpecText;
 
-const std::vector<std::string> SCENARIOS = {"turn5", "switch3", "wedge3", "room_track3"};
-
-FormationSpec loadScenario(const std::string& name)
-{
-  const auto parsed = parseSpecFile(std::string(SCENARIO_DIR) + "/" + name + ".yaml");
-  EXPECT_TRUE(parsed.ok()) << parsed.errorText();
-  return parsed.spec;
-}
-
-/// Every subset of the team with one or two robots removed, as the remaining names (team order).
-std::vector<std::vector<std::string>> oneAndTwoLosses(const std::vector<std::string>& team)
-{
-  std::vector<std::vector<std::string>> sets;
-  const int n = static_cast<int>(team.size());
-  for (int a = 0; a < n; ++a)
-  {
-    for (int b = a; b < n; ++b)
-    {
-      std::vector<std::string> remaining;
-      for (int i = 0; i < n; ++i)
-      {
-        if (i != a && i != b)
-        {
-          remaining.push_back(team[i]);
-        }
-      }
-      if (!remaining.empty())
-      {
-        sets.push_back(remaining);
-      }
-    }
-  }
-  return sets;
-}
+const std::vector<std::string>& SCENARIOS = testScenarios();
 
 /// True if `edges` over m vertices is a spanning tree (m - 1 edges, no cycle).
 bool isSpanningTree(const std::vector<std::array<int, 2>>& edges, int m)
