@@ -50,6 +50,17 @@ bool finitePose(const Pose2D& p)
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
 }
 
+/// At rest with no command: a robot that fails, or comes back, moves again only at its next cmd_vel.
+void holdStill(RobotState* r)
+{
+  r->v = 0.0;
+  r->omega = 0.0;
+  r->command_v = 0.0;
+  r->command_omega = 0.0;
+  r->last_command_time = -1.0;
+  r->watchdog_stopped = true;
+}
+
 RequestResult refused(const std::string& message)
 {
   return {false, message};
@@ -294,12 +305,7 @@ RequestResult Simulator::failRobot(const std::string& robot, const std::string& 
     return refused("fail_robot: " + robot + " is already failed (" + conditionName(r.condition) + "); revive it first");
   }
   r.condition = *parsed == FailMode::STALL ? RobotCondition::STALLED : RobotCondition::REMOVED;
-  r.v = 0.0;
-  r.omega = 0.0;
-  r.command_v = 0.0;
-  r.command_omega = 0.0;
-  r.last_command_time = -1.0;
-  r.watchdog_stopped = true;
+  holdStill(&r);
   r.failed_at = time();
   ++r.failures;
   if (r.condition == RobotCondition::REMOVED)
@@ -354,12 +360,7 @@ RequestResult Simulator::reviveRobot(const std::string& robot, const std::vector
   }
   const RobotCondition was = r.condition;
   r.condition = RobotCondition::ACTIVE;
-  r.v = 0.0;
-  r.omega = 0.0;
-  r.command_v = 0.0;
-  r.command_omega = 0.0;
-  r.last_command_time = -1.0;
-  r.watchdog_stopped = true;
+  holdStill(&r);
   if (!in_place)
   {
     r.ground_truth = {target.x, target.y, wrapAngle(target.theta)};

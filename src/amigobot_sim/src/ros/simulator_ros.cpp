@@ -626,38 +626,36 @@ void SimulatorRos::advertise()
   revive_robot_srv_ = pnh_.advertiseService("revive_robot", &SimulatorRos::onReviveRobot, this);
 }
 
-bool SimulatorRos::onFailRobot(FailRobot::Request& req, FailRobot::Response& res)
+namespace
 {
-  StepLock::CallbackLock lock(lock_);
-  const RequestResult result = sim_->failRobot(req.robot, req.mode);
-  res.success = result.success;
-  res.message = result.message;
+/// A fail/revive request's answer: the core's result in the response, and in the log (a refusal as an error).
+template <typename Response>
+bool answer(const RequestResult& result, Response* res, ros::console::levels::Level done_level)
+{
+  res->success = result.success;
+  res->message = result.message;
   if (result.success)
   {
-    ROS_WARN("amigobot_sim: %s", res.message.c_str());
+    ROS_LOG(done_level, ROSCONSOLE_DEFAULT_NAME, "amigobot_sim: %s", result.message.c_str());
   }
   else
   {
-    ROS_ERROR("amigobot_sim: refused: %s", res.message.c_str());
+    ROS_ERROR("amigobot_sim: refused: %s", result.message.c_str());
   }
   return true;
+}
+}  // namespace
+
+bool SimulatorRos::onFailRobot(FailRobot::Request& req, FailRobot::Response& res)
+{
+  StepLock::CallbackLock lock(lock_);
+  return answer(sim_->failRobot(req.robot, req.mode), &res, ros::console::levels::Warn);
 }
 
 bool SimulatorRos::onReviveRobot(ReviveRobot::Request& req, ReviveRobot::Response& res)
 {
   StepLock::CallbackLock lock(lock_);
-  const RequestResult result = sim_->reviveRobot(req.robot, req.pose);
-  res.success = result.success;
-  res.message = result.message;
-  if (result.success)
-  {
-    ROS_INFO("amigobot_sim: %s", res.message.c_str());
-  }
-  else
-  {
-    ROS_ERROR("amigobot_sim: refused: %s", res.message.c_str());
-  }
-  return true;
+  return answer(sim_->reviveRobot(req.robot, req.pose), &res, ros::console::levels::Info);
 }
 
 std::vector<std::string> SimulatorRos::activeRobotNames() const
