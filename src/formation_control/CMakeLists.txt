@@ -188,7 +188,12 @@ if(CATKIN_ENABLE_TESTING)
     foreach(spec_file ${FC_SCENARIOS})
       get_filename_component(spec ${spec_file} NAME_WE)
       foreach(mode centralized decentralized)
-        add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode}
+        # The room track also judges the observers from ground truth, while the safety layer intervenes too.
+        set(fc_observer_args "")
+        if(spec STREQUAL "room_track3" AND mode STREQUAL "decentralized")
+          set(fc_observer_args max_observer_error:=0.02)
+        endif()
+        add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode} ${fc_observer_args}
                     DEPENDENCIES formation_checker)
       endforeach()
     endforeach()

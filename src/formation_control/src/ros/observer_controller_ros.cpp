@@ -243,6 +243,8 @@ void ObserverControllerRos::onApplied(const geometry_msgs::Twist::ConstPtr& msg)
           pending_state_->applied.linear.x != msg->linear.x || pending_state_->applied.angular.z != msg->angular.z;
       pending_state_->applied.linear.x = msg->linear.x;
       pending_state_->applied.angular.z = msg->angular.z;
+      const Vector& z = controller_->observerState();  // integrated with what was applied
+      pending_state_->z.assign(z.data(), z.data() + z.size());
     }
   }
   awaiting_applied_ = false;

@@ -78,6 +78,7 @@ protected:
     pnh.param("kill_robot", kill_robot_, std::string("robot2"));
     pnh.param("expect_collision", expect_collision_, false);
     pnh.param("check_true_speeds", check_true_speeds_, false);
+    pnh.param("max_observer_error", max_observer_error_, 0.0);
     pnh.param("start_timeout", start_timeout_, 60.0);
     const int n = design_.robotCount();
     poses_.resize(n);
@@ -90,6 +91,7 @@ protected:
     was_running_.assign(n, false);
     first_running_.assign(n, -1.0);
     safety_time_.assign(n, -1.0);
+    last_state_.resize(n);
     for (int i = 0; i < n; ++i)
     {
       const std::string& robot = design_.robots[i];
@@ -191,6 +193,7 @@ protected:
   void onState(int i, const ObserverState::ConstPtr& m)
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    judgeObserver(i, m);
     if (m->running)
     {
       was_running_[i] = true;
@@ -322,6 +325,13 @@ protected:
     frame_.segment = PathSegment{m->path_heading, m->path_point.x, m->path_point.y};
     const PlatoonEvaluation eval = evaluateFormation(design_, &frame_, poses_);
     const double error = std::max(eval.h.cwiseAbs().maxCoeff(), eval.theta_bar.cwiseAbs().maxCoeff());
+    Vector truth(eval.theta_bar.size() + eval.h.size());
+    truth << eval.theta_bar, eval.h;
+    true_states_.push_back({t, static_cast<int>(m->mode), truth});
+    if (true_states_.size() > 40)
+    {
+      true_states_.pop_front();
+    }
     Window& w = windows_.back();
     if (error >= tolerance_)
     {
@@ -357,6 +367,55 @@ protected:
             std::min(min_distance_seen_, std::hypot(poses_[i].x - poses_[j].x, poses_[i].y - poses_[j].y));
       }
     }
+  }
+
+  /// The observer error |z_i - L_i S|_inf, S from ground truth. The published z is the estimate for the next
+  /// step, so it is compared with S at robot i's next state's stamp (same event, same control mode), once the
+  /// window has settled; separately while the safety layer limited the robot (what it applied is what the
+  /// observer integrates, so the error must stay as small).
+  void judgeObserver(int i, const ObserverState::ConstPtr& m)
+  {
+    LastState& last = last_state_[i];
+    const double t = m->header.stamp.toSec();
+    const int mode = modeAt(t);
+    if (last.running && m->running && last.event_id == m->event_id && !last.z.empty() && !windows_.empty() &&
+        t >= windows_.back().start + settle_time_ && !disturbed(t) && mode >= 0 && mode == last.mode &&
+        mode < design_.modeCount())
+    {
+      const TrueState& truth = *std::find_if(true_states_.begin(), true_states_.end(),
+                                             [t](const TrueState& s) { return std::abs(s.stamp - t) <= 1e-6; });
+      const Matrix& L = design_.mode(mode).observers[static_cast<size_t>(i)].L;
+      if (L.rows() == static_cast<int>(last.z.size()) && L.cols() == truth.state.size())
+      {
+        const Vector z = Eigen::Map<const Vector>(last.z.data(), static_cast<Eigen::Index>(last.z.size()));
+        const double e = (z - L * truth.state).cwiseAbs().maxCoeff();
+        max_observer_error_seen_ = std::max(max_observer_error_seen_, e);
+        ++observer_samples_;
+        if (last.safety_limited)
+        {
+          max_observer_error_limited_ = std::max(max_observer_error_limited_, e);
+          ++observer_samples_limited_;
+        }
+      }
+    }
+    last.running = m->running;
+    last.event_id = m->event_id;
+    last.z = m->z;
+    last.safety_limited = m->safety_limited;
+    last.mode = mode;
+  }
+
+  /// The control mode of the broadcast stamped `t`; -1 if it is not among the recent ones.
+  int modeAt(double t) const
+  {
+    for (const auto& truth : true_states_)
+    {
+      if (std::abs(truth.stamp - t) <= 1e-6)
+      {
+        return truth.mode;
+      }
+    }
+    return -1;
   }
 
   // The stale and kill checks disturb the formation on purpose: no settling is judged after the disturbance.
@@ -468,6 +527,15 @@ protected:
       std::cout << " " << design_.robots[i] << " " << first_running_[i] << " s";
     }
     std::cout << std::endl;
+    std::cout << "  observer error |z - L S| after settle_time: max " << max_observer_error_seen_ << " ("
+              << observer_samples_ << " samples), while the safety layer limited the robot: max "
+              << max_observer_error_limited_ << " (" << observer_samples_limited_ << " samples)" << std::endl;
+    if (max_observer_error_ > 0.0)
+    {
+      EXPECT_GT(observer_samples_, 0) << "no observer state to judge (decentralized runs only)";
+      EXPECT_LT(max_observer_error_seen_, max_observer_error_);
+      EXPECT_LT(max_observer_error_limited_, max_observer_error_);
+    }
     std::cout << "  controller stops without a disturbance (loop did not keep up): " << spurious_stops_
               << (spurious_stops_ ? " (last: " + last_spurious_reason_ + ")" : std::string()) << std::endl;
     std::cout << "  first broadcast at t = " << first_broadcast_ << " s, first commands at";
@@ -542,7 +610,25 @@ protected:
   double peak_true_v_ = 0.0, peak_true_w_ = 0.0;  ///< from the ground truth's twist
   double start_timeout_ = 60.0;                   ///< [s] wall clock: how long to wait for the first broadcast
   double time_origin_ = 0.0;                      ///< [s] the run's t = 0 (wall clock: the first broadcast)
-  std::vector<double> safety_time_;               ///< [s] per robot, from its safety layer (-1: none heard)
+  struct TrueState  ///< S = [theta_bar; h] from ground truth at a broadcast's stamp, and its control mode
+  {
+    double stamp = 0.0;
+    int mode = 0;
+    Vector state;
+  };
+  std::deque<TrueState> true_states_;
+  struct LastState  ///< a robot's previous observer_state, for the next one's comparison
+  {
+    bool running = false, safety_limited = false;
+    uint32_t event_id = 0;
+    int mode = -1;
+    std::vector<double> z;
+  };
+  std::vector<LastState> last_state_;
+  double max_observer_error_ = 0.0;  ///< > 0: the bound judged (decentralized); 0: only printed
+  double max_observer_error_seen_ = 0.0, max_observer_error_limited_ = 0.0;
+  int observer_samples_ = 0, observer_samples_limited_ = 0;
+  std::vector<double> safety_time_;  ///< [s] per robot, from its safety layer (-1: none heard)
 };
 
 TEST_F(FormationChecker, Run)
