@@ -193,6 +193,11 @@ if(CATKIN_ENABLE_TESTING)
         if(spec STREQUAL "room_track3" AND mode STREQUAL "decentralized")
           set(fc_observer_args max_observer_error:=0.02)
         endif()
+        # The room track's corners leave the least margin (0.02-0.045 of 0.05): at 5x real time a stall of the
+        # loaded machine costs half the sim time it costs at 10x (one such stall failed a CI run).
+        if(spec STREQUAL "room_track3")
+          list(APPEND fc_observer_args rate_factor:=5)
+        endif()
         add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode} ${fc_observer_args}
                     DEPENDENCIES formation_checker)
       endforeach()
