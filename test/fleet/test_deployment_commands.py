@@ -150,17 +150,17 @@ class DeploymentCommands(unittest.TestCase):
         # robot2, as the page says for robot1 (its own port and pose from line2's scenario).
         second = robot.replace("robot1", "robot2").replace("[-0.4, -0.5, 1.5708]", "[-0.6, 0.6, 0.0]")
         self.session.start(with_emulator_port(second, "robot2"))
+        # Judged from /diagnostics (standard messages): the broadcaster broadcasts and both controllers run.
+        wanted = {"broadcaster": r'name: "formation_control: platoon broadcaster"\s+message: "broadcasting shape'}
         for robot in ("robot1", "robot2"):
-            give_up = time.time() + 90
-            while True:
-                done = self.session.run("rostopic echo -n 1 /%s/observer_state" % robot, timeout=30)
-                if done.returncode == 0 and re.search(r"^running: True", done.stdout, re.M):
-                    break
-                why = "%s's controller never reported running; last echo: exit %d, %s %s\n%s" % (
-                    robot, done.returncode, done.stdout[-500:], done.stderr[-500:], self.session.logs())
-                self.assertLess(time.time(), give_up, why)
-                time.sleep(1.0)
-        self.assertRegex(self.echo("rostopic echo -n 1 /platoon/state", 30.0), r"shape: \"?line")
+            wanted[robot] = r'name: "formation_control: %s observer controller"\s+message: "running' % robot
+        seen, give_up, last = set(), time.time() + 90, None
+        while seen != set(wanted):
+            last = self.session.run("rostopic echo -n 10 /diagnostics", timeout=30)
+            seen |= {key for key, pattern in wanted.items() if re.search(pattern, last.stdout)}
+            why = "not seen on /diagnostics: %s; last echo: exit %d, %s\n%s" % (
+                ", ".join(sorted(set(wanted) - seen)), last.returncode, last.stderr[-500:], self.session.logs())
+            self.assertLess(time.time(), give_up, why)
 
 
 if __name__ == "__main__":

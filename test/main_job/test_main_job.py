@@ -137,6 +137,9 @@ def main():
     results = os.path.abspath(args.keep) if args.keep else tempfile.mkdtemp(prefix="main_job_test.")
     env = dict(os.environ)
     env["PATH"] = "/usr/bin:/bin:/usr/sbin:/sbin:" + env.get("PATH", "")
+    # Half the main job's 10x: the short runs leave little time after convergence, and a stall of a machine busy
+    # with the other tests costs half the simulated time at 5x (paper_section4 once missed its last second at 10x).
+    env.setdefault("MAIN_JOB_RATE_FACTOR", "5")
     start = time.time()
     try:
         proc = subprocess.run(["bash", os.path.join(REPO_ROOT, "scripts", "main_job.sh"), "--short", "--no-build",
