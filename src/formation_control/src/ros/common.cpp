@@ -64,18 +64,13 @@ Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& option
   std::string error, text, path;
   // A robot's part started by hand may come up before the central machine has set the design: wait for it
   // (~design_wait [s] of wall time; 0, the default, does not wait).
-  double wait = 0.0;
-  XmlRpc::XmlRpcValue raw_wait;
-  if (pnh.getParam("design_wait", raw_wait))
+  ParameterReader params(pnh);
+  const double wait = params.number("design_wait", 0.0);
+  if (wait < 0.0)
   {
-    if (raw_wait.getType() != XmlRpc::XmlRpcValue::TypeDouble && raw_wait.getType() != XmlRpc::XmlRpcValue::TypeInt)
-    {
-      throw ConfigurationError("parameter " + pnh.resolveName("design_wait") + " must be a number of seconds, got " +
-                               shown(raw_wait));
-    }
-    wait =
-        raw_wait.getType() == XmlRpc::XmlRpcValue::TypeInt ? static_cast<int>(raw_wait) : static_cast<double>(raw_wait);
+    params.fail("design_wait", "must be >= 0 [s], got " + std::to_string(wait));
   }
+  params.throwIfAnyProblem();
   const std::vector<std::string> design_params = {pnh.resolveName("design_yaml"), "/formation/design_yaml",
                                                   pnh.resolveName("design"), "/formation/design"};
   auto any_set = [&design_params] {

@@ -68,7 +68,9 @@ TEST(ParameterTypes, TheObserverControllerRefusesAWrongTypeNamingTheParameter)
   // An integer where a number is asked for is a number.
   EXPECT_EQ(refusal<ObserverControllerRos>(ns, pnh, {{"rate", XmlRpc::XmlRpcValue(10)}}), "");
   EXPECT_NAMES(refusal<ObserverControllerRos>(ns, pnh, {{"design_wait", XmlRpc::XmlRpcValue("long")}}),
-               "observer_controller/design_wait must be a number of seconds, got the string 'long'");
+               "observer_controller/design_wait must be a number, got the string 'long'");
+  EXPECT_NAMES(refusal<ObserverControllerRos>(ns, pnh, {{"design_wait", XmlRpc::XmlRpcValue(-1.0)}}),
+               "observer_controller/design_wait must be >= 0 [s], got -1");
   EXPECT_EQ(refusal<ObserverControllerRos>(ns, pnh, {{"design_wait", XmlRpc::XmlRpcValue(2)}}), "");
 }
 
