@@ -33,6 +33,15 @@ REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)),
 MODES = ["centralized", "decentralized"]
 
 
+def link_report(stdout, log_dir):
+    """The checker's report of a run, with the safety layers' time summed over the robots (it slows the formation
+    while robots are close); None when there is no report."""
+    report, _ = checker_report(stdout, log_dir)
+    if report is not None:
+        report["intervention"] = sum(v for v in report["intervention"].values() if v is not None)
+    return report
+
+
 def timeout_for(args, delay):
     """The controllers' broadcast timeout [s]: --timeout, or with "auto" the default 0.3 s raised to cover a link's
     delay, three standard deviations of its jitter and three periods (two broadcasts lost in a row)."""
@@ -67,10 +76,7 @@ def run_one(args, mode, delay, loss):
     with open(os.path.join(run_dir, "rostest.log"), "w") as f:
         f.write(" ".join(cmd) + "\n" + stdout)
     ok, _ = test_verdict(os.path.join(run_dir, "test_results"), stdout)
-    report, _ = checker_report(stdout, os.path.join(run_dir, "log"))
-    if report is not None:
-        # The safety layers' time summed over the robots (it slows the formation while robots are close).
-        report["intervention"] = sum(v for v in report["intervention"].values() if v is not None)
+    report = link_report(stdout, os.path.join(run_dir, "log"))
     return {"scenario": args.scenario, "mode": mode, "delay": delay, "loss": loss, "jitter_ratio": args.jitter_ratio,
             "timeout": timeout_for(args, delay), "ok": ok, "wall": time.time() - start, "report": report}
 
@@ -142,7 +148,7 @@ def main():
             log = os.path.join(run_dir, "rostest.log")
             if os.path.exists(log):
                 with open(log, errors="replace") as f:
-                    r["report"] = checker_report(f.read(), os.path.join(run_dir, "log"))
+                    r["report"] = link_report(f.read(), os.path.join(run_dir, "log"))
         if results:
             print_table(results, results[0]["scenario"], results[0]["jitter_ratio"])
         return 0
