@@ -369,6 +369,13 @@ protected:
     }
   }
 
+  struct TrueState  ///< S = [theta_bar; h] from ground truth at a broadcast's stamp, and its control mode
+  {
+    double stamp = 0.0;
+    int mode = 0;
+    Vector state;
+  };
+
   /// The observer error |z_i - L_i S|_inf, S from ground truth. The published z is the estimate for the next
   /// step, so it is compared with S at robot i's next state's stamp (same event, same control mode), once the
   /// window has settled; separately while the safety layer limited the robot (what it applied is what the
@@ -377,18 +384,16 @@ protected:
   {
     LastState& last = last_state_[i];
     const double t = m->header.stamp.toSec();
-    const int mode = modeAt(t);
-    if (last.running && m->running && last.event_id == m->event_id && !last.z.empty() && !windows_.empty() &&
-        t >= windows_.back().start + settle_time_ && !disturbed(t) && mode >= 0 && mode == last.mode &&
-        mode < design_.modeCount())
+    const TrueState* truth = trueStateAt(t);
+    const int mode = truth ? truth->mode : -1;
+    if (truth && last.running && m->running && last.event_id == m->event_id && !last.z.empty() && !windows_.empty() &&
+        t >= windows_.back().start + settle_time_ && !disturbed(t) && mode == last.mode && mode < design_.modeCount())
     {
-      const TrueState& truth = *std::find_if(true_states_.begin(), true_states_.end(),
-                                             [t](const TrueState& s) { return std::abs(s.stamp - t) <= 1e-6; });
       const Matrix& L = design_.mode(mode).observers[static_cast<size_t>(i)].L;
-      if (L.rows() == static_cast<int>(last.z.size()) && L.cols() == truth.state.size())
+      if (L.rows() == static_cast<int>(last.z.size()) && L.cols() == truth->state.size())
       {
         const Vector z = Eigen::Map<const Vector>(last.z.data(), static_cast<Eigen::Index>(last.z.size()));
-        const double e = (z - L * truth.state).cwiseAbs().maxCoeff();
+        const double e = (z - L * truth->state).cwiseAbs().maxCoeff();
         max_observer_error_seen_ = std::max(max_observer_error_seen_, e);
         ++observer_samples_;
         if (last.safety_limited)
@@ -405,17 +410,17 @@ protected:
     last.mode = mode;
   }
 
-  /// The control mode of the broadcast stamped `t`; -1 if it is not among the recent ones.
-  int modeAt(double t) const
+  /// The ground-truth state of the broadcast stamped `t`; null if it is not among the recent ones.
+  const TrueState* trueStateAt(double t) const
   {
     for (const auto& truth : true_states_)
     {
       if (std::abs(truth.stamp - t) <= 1e-6)
       {
-        return truth.mode;
+        return &truth;
       }
     }
-    return -1;
+    return nullptr;
   }
 
   // The stale and kill checks disturb the formation on purpose: no settling is judged after the disturbance.
@@ -610,12 +615,6 @@ protected:
   double peak_true_v_ = 0.0, peak_true_w_ = 0.0;  ///< from the ground truth's twist
   double start_timeout_ = 60.0;                   ///< [s] wall clock: how long to wait for the first broadcast
   double time_origin_ = 0.0;                      ///< [s] the run's t = 0 (wall clock: the first broadcast)
-  struct TrueState  ///< S = [theta_bar; h] from ground truth at a broadcast's stamp, and its control mode
-  {
-    double stamp = 0.0;
-    int mode = 0;
-    Vector state;
-  };
   std::deque<TrueState> true_states_;
   struct LastState  ///< a robot's previous observer_state, for the next one's comparison
   {
