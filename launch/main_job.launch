@@ -20,6 +20,8 @@
        for a run in a world)"/>
   <arg name="start_timeout" default="120" doc="[s] wall for every node to come up before the run fails"/>
   <arg name="safety" default="true" doc="the sonar safety layer (sonar on)"/>
+  <arg name="supervisor" default="false" doc="the drop-out supervisor (docs/dropout.md)"/>
+  <arg name="failures" default="[]" doc="failure_schedule's actions, e.g. [{t: 30, action: fail, robot: robot3}]"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="/platoon_broadcaster/robot_radius" value="$(arg marker_radius)"/>
@@ -31,6 +33,7 @@
     <arg name="rate_factor" value="$(arg rate_factor)"/>
     <arg name="sonar_rate" value="$(eval 10.0 if safety else 0.0)"/>
     <arg name="safety" value="$(arg safety)"/>
+    <arg name="supervisor" value="$(arg supervisor)"/>
     <arg name="rviz" value="false"/>
     <arg name="record" value="false"/>
     <arg name="listeners" value="1" doc="the recorder below"/>
@@ -43,5 +46,9 @@
        once the clock runs, and the simulator waits for this recorder before it lets the clock run. -->
   <node pkg="rosbag" type="record" name="main_job_record" required="true"
         args="--duration=$(arg duration) -O $(arg bag) /platoon/state /platoon/command /platoon/markers /map /tf_static
-              /amigobot_sim/collisions $(arg robot_topics)"/>
+              /amigobot_sim/collisions /platoon/design $(arg robot_topics)"/>
+  <node unless="$(eval failures == '[]')" pkg="formation_supervisor" type="failure_schedule" name="failure_schedule"
+        output="screen">
+    <rosparam param="actions" subst_value="true">$(arg failures)</rosparam>
+  </node>
 </launch>

@@ -52,6 +52,13 @@
        controllers take the track's feed-forward this far ahead (a cmd_vel link's mean delay)"/>
   <arg name="link_on_broadcast" value="$(arg link)"/>
   <arg name="link_on_cmd_vel" value="$(eval link and link_cmd_vel)"/>
+  <!-- The drop-out supervisor (docs/dropout.md): a robot lost (pose stale, controller silent, driver disconnected,
+       or removed by hand) is designed out and the others re-form; it rejoins when it is back. -->
+  <arg name="supervisor" default="false" doc="run formation_supervisor (online redesign when a robot is lost)"/>
+  <arg name="loss_timeout" default="1.0" doc="[s] supervisor: pose or heartbeat age at which a robot is lost"/>
+  <arg name="rejoin_after" default="2.0" doc="[s] supervisor: a lost robot rejoins after being seen this long"/>
+  <arg name="on_loss" default="" doc="supervisor: keep_slots | close_ranks; empty: the spec's scenario.supervisor.on_loss
+       (default keep_slots)"/>
   <!-- Fails at parse time with "... is not in list" for any other mode. -->
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
 
@@ -185,6 +192,15 @@
       <param name="compensate_broadcast_age" value="$(arg link_on_broadcast)"/>
     </node>
   </group>
+
+  <node if="$(arg supervisor)" pkg="formation_supervisor" type="formation_supervisor" name="formation_supervisor"
+        output="screen" required="true">
+    <param name="spec_file" value="$(arg spec)"/>
+    <param name="loss_timeout" value="$(arg loss_timeout)"/>
+    <param name="heartbeat_timeout" value="$(arg loss_timeout)"/>
+    <param name="rejoin_after" value="$(arg rejoin_after)"/>
+    <param unless="$(eval on_loss == '')" name="on_loss" value="$(arg on_loss)"/>
+  </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(dirname)/../rviz/formation.rviz"/>
   <!-- What the figures need: the broadcast, every robot's ground truth, commands and observer state, the log.

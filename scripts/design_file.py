@@ -70,9 +70,13 @@ def read_matrix(node, path, rows=None, cols=None):
 class Design:
     """What the figures and the cross-reader test use of a design file."""
 
-    def __init__(self, path, robot=None):
-        with open(path) as stream:
-            docs = [doc for doc in yaml.safe_load_all(stream) if doc is not None]
+    def __init__(self, path, robot=None, text=None):
+        """Reads the design file at `path`, or `text` (a design file's contents, e.g. a supervisor's DesignUpdate;
+        `path` then only names it in messages)."""
+        if text is None:
+            with open(path) as stream:
+                text = stream.read()
+        docs = [doc for doc in yaml.safe_load_all(text) if doc is not None]
         if not docs or not isinstance(docs[0], dict):
             _fail("", "the first document must be the header map")
         header = docs[0]

@@ -2,12 +2,13 @@
 # The main job: install, build, then reproduce the paper's figures in simulation, headless, into results/:
 # the two-robot example of Section 4 (scenarios/paper_section4.yaml) under centralized and decentralized
 # control (Figures 2-7), the three-robot formation change of Figure 8 (scenarios/switch3.yaml, both modes) and
-# three robots lapping a closed track in a room (scenarios/room_track3.yaml, decentralized, with sonar), each run
+# three robots lapping a closed track in a room (scenarios/room_track3.yaml, decentralized, with sonar) and a
+# drop-out run (scenarios/turn5.yaml with the supervisor: robot3 fails and rejoins; docs/dropout.md), each run
 # recorded to a bag, the figures, the track run's animation and summary.md made from the bags
 # (scripts/make_figures.py), one offscreen rviz capture per run (scripts/capture_rviz.sh).
 #   bash scripts/main_job.sh [--short] [--results DIR] [--no-build] [--no-rviz]
 #     --short     shortened runs (the test's version): paper 20 s, switch3 decentralized only and shorter,
-#                 room_track3 one lap
+#                 room_track3 one lap, the drop-out run 60 s
 #     --results   output directory (default: results/)
 #     --no-build  skip install and build; use the workspace in $MAIN_JOB_SETUP (default devel/setup.bash)
 #     --no-rviz   skip the rviz captures
@@ -54,12 +55,20 @@ else
   runs=("paper_section4 centralized 25" "paper_section4 decentralized 25"
         "switch3 centralized 160" "switch3 decentralized 160" "room_track3 decentralized 140")
 fi
+# The drop-out run: five robots, robot3 stalls (an obstacle) and is revived where it stalled.
+if $short; then
+  dropout_run="turn5 decentralized 60"
+  dropout_failures="[{t: 10, action: fail, robot: robot3, mode: stall}, {t: 25, action: revive, robot: robot3}]"
+else
+  dropout_run="turn5 decentralized 150"
+  dropout_failures="[{t: 30, action: fail, robot: robot3, mode: stall}, {t: 80, action: revive, robot: robot3}]"
+fi
 scenarios=()
-for r in "${runs[@]}"; do
+for r in "${runs[@]}" "$dropout_run"; do
   s="${r%% *}"
   [[ " ${scenarios[*]} " == *" $s "* ]] || scenarios+=("$s")
 done
-stages=$((1 + ${#runs[@]} + 1))
+stages=$((1 + ${#runs[@]} + 2))
 $rviz && stages=$((stages + ${#runs[@]}))
 stage=0
 progress() { stage=$((stage + 1)); printf '[%d/%d] %s\n' "$stage" "$stages" "$*"; }
@@ -67,7 +76,7 @@ elapsed() { awk -v a="$1" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) /
 
 mkdir -p "$results/bags" "$results/designs" "$results/logs"
 rm -f "$results"/fig*.png "$results"/rviz_*.png "$results"/formation_error.png "$results"/summary.md \
-  "$results"/summary.json "$results"/bags/*.bag "$results"/*.gif "$results"/*.mp4
+  "$results"/summary.json "$results"/bags/*.bag "$results"/*.gif "$results"/*.mp4 "$results"/fig_dropout_*.png
 
 progress "designing ${scenarios[*]} (observer_design) ..."
 for s in "${scenarios[@]}"; do
@@ -92,11 +101,13 @@ run_failed()
   tail -n 30 "$results/logs/$1.log" >&2 2> /dev/null
   exit 1
 }
-for r in "${runs[@]}"; do
-  read -r s mode duration <<< "$r"
-  progress "$s $mode: simulating $duration s at ${rate_factor}x ..."
+# simulate NAME SCENARIO MODE SECONDS [launch arguments...]: one run into $results/bags/NAME.bag.
+simulate()
+{
+  local name="$1" s="$2" mode="$3" duration="$4"
+  shift 4
+  local t_run bag record_sonar robot_topics marker_radius port
   t_run=$(date +%s%N)
-  name="${s}_${mode}"
   bag="$results/bags/$name.bag"
   # The sonar (on for the safety layer) is recorded for a run in a world (scenario.world): the animation's cones.
   record_sonar=0
@@ -116,14 +127,22 @@ print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["rob
   # recorder (required) ends the launch after `duration` s of sim time.
   roslaunch -p "$port" launch/main_job.launch spec:="$REPO_ROOT/scenarios/$s.yaml" \
     design:="$results/designs/$s.design.yaml" mode:="$mode" rate_factor:="$rate_factor" marker_radius:="$marker_radius" \
-    bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" > "$results/logs/$name.log" 2>&1 &
+    bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" "$@" > "$results/logs/$name.log" 2>&1 &
   launch_pids=($!)
   wait "${launch_pids[0]}" || true   # roslaunch ends when the required recorder does, or when a node fails
   launch_pids=()
   grep -q "gave up after" "$results/logs/$name.log" && run_failed "$name" "the nodes did not all come up"
   [ -f "$bag" ] || run_failed "$name" "no bag (the recorder did not finish: see the log)"
   echo "      done in $(elapsed "$t_run") s wall"
+}
+for r in "${runs[@]}"; do
+  read -r s mode duration <<< "$r"
+  progress "$s $mode: simulating $duration s at ${rate_factor}x ..."
+  simulate "${s}_${mode}" "$s" "$mode" "$duration"
 done
+read -r s mode duration <<< "$dropout_run"
+progress "$s $mode with the supervisor, robot3 failing and rejoining: simulating $duration s at ${rate_factor}x ..."
+simulate "dropout_${s}_${mode}" "$s" "$mode" "$duration" supervisor:=true failures:="$dropout_failures"
 
 progress "figures and summary from the bags (scripts/make_figures.py) ..."
 run_flags=()
@@ -136,7 +155,7 @@ done
 short_flag=()
 $short && short_flag=(--short)
 /usr/bin/python3 scripts/make_figures.py --results "$results" "${run_flags[@]}" "${captures[@]}" \
-  --rate-factor "$rate_factor" "${short_flag[@]}"
+  --dropout "$(tr ' ' ':' <<< "$dropout_run")" --rate-factor "$rate_factor" "${short_flag[@]}"
 
 if $rviz; then
   for r in "${runs[@]}"; do

@@ -35,6 +35,7 @@ import yaml  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from design_file import Design, wrap  # noqa: E402
+import dropout_figures  # noqa: E402
 import track_figures  # noqa: E402
 
 TOLERANCE = 0.05  # [m, rad] formation tolerance of the system rostests (test/formation.test)
@@ -581,7 +582,7 @@ def summary_rows(m):
     return rows
 
 
-def write_summary(path, runs, metrics, designs, figures, captures, args):
+def write_summary(path, runs, metrics, designs, figures, captures, args, dropout=None):
     lines = ["# Main job results", "",
              "Simulated formations (amigobot_sim, ground-truth poses for the broadcaster, no odometry noise, "
              "rate factor %s), judged from ground truth as the system rostests do: formation error = max(|h|, "
@@ -616,6 +617,8 @@ def write_summary(path, runs, metrics, designs, figures, captures, args):
         for mode in modes:
             lines.append("- %s: bag `%s`" % (mode, os.path.relpath(pair[mode].bag_path, os.path.dirname(path))))
         lines.append("")
+    if dropout is not None:
+        lines += dropout.summary
     lines += ["## Files", ""]
     for name, what in figures + captures:
         lines.append("- `%s`: %s" % (name, what))
@@ -682,6 +685,8 @@ def main():
     parser.add_argument("--spec-dir", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
                                                            "scenarios"),
                         help="where the specs are (a scenario.world path is relative to it)")
+    parser.add_argument("--dropout", metavar="SCENARIO:MODE:SECONDS",
+                        help="the drop-out run, from bag dropout_SCENARIO_MODE.bag (docs/dropout.md)")
     parser.add_argument("--short", action="store_true")
     args = parser.parse_args()
     bags = args.bags or os.path.join(args.results, "bags")
@@ -752,9 +757,28 @@ def main():
         if os.path.basename(c).startswith("rviz_room_track3"):
             what += "; the view fits the room: its map (walls black) from the simulator's latched /map; trails hidden"
         captures.append((os.path.basename(c), what))
-    write_summary(os.path.join(out, "summary.md"), runs, metrics, designs, figures, captures, args)
+    dropout = None
+    if args.dropout:
+        try:
+            scenario, mode, seconds = args.dropout.split(":")
+            bag = os.path.join(bags, "dropout_%s_%s.bag" % (scenario, mode))
+            design = Design(os.path.join(design_dir, scenario + ".design.yaml"))
+            dropout = dropout_figures.DropoutRun(bag, design, float(seconds))
+        except (OSError, KeyError, ValueError, RuntimeError, rosbag.ROSBagException, yaml.YAMLError) as error:
+            sys.exit("make_figures: drop-out run %s: %s: %s" % (args.dropout, type(error).__name__, error))
+        files = dropout_figures.dropout_figures(dropout, out, ROBOT_COLOURS, TOLERANCE)
+        settle = float(design.scenario.get("settle_time", 0.0))
+        dropout.summary = dropout_figures.summary_lines(dropout, settle, files,
+                                                        os.path.relpath(bag, out))
+        figures += files
+        print("make_figures: drop-out run: %d designs, longest hold %.2f s, collisions %d"
+              % (len(dropout.updates), dropout.longest_hold, dropout.collisions))
+    write_summary(os.path.join(out, "summary.md"), runs, metrics, designs, figures, captures, args, dropout)
+    numbers = {"%s/%s" % key: jsonable(m) for key, m in metrics.items()}
+    if dropout is not None:
+        numbers["dropout"] = dropout.metrics(float(dropout.design.scenario.get("settle_time", 0.0)))
     with open(os.path.join(out, "summary.json"), "w") as stream:
-        json.dump({"%s/%s" % key: jsonable(m) for key, m in metrics.items()}, stream, indent=1, default=float)
+        json.dump(numbers, stream, indent=1, default=float)
     print("make_figures: wrote %d figures and summary.md to %s" % (len(figures), out))
 
 

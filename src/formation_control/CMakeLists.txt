@@ -10,7 +10,7 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-add_message_files(FILES FormationCommand.msg ObserverState.msg PlatoonState.msg)
+add_message_files(FILES DesignUpdate.msg FormationCommand.msg ObserverState.msg PlatoonState.msg)
 add_service_files(FILES SwitchFormation.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 

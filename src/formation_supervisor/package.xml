@@ -12,9 +12,19 @@
   <license>BSD</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
+  <depend>amigobot_sim</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>formation_control</depend>
   <depend>formation_design</depend>
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>roscpp</depend>
+  <exec_depend>rospy</exec_depend>
   <depend>observer_design</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

@@ -36,7 +36,8 @@ FIGURES = ["fig2_trajectories_centralized.png", "fig3_trajectories_decentralized
            "fig4_states_centralized.png", "fig5_states_decentralized.png",
            "fig6_snapshots_centralized.png", "fig7_snapshots_decentralized.png",
            "fig8_switch3_decentralized.png", "formation_error.png",
-           "fig_room_track3_top.png", "fig_room_track3_error.png"]
+           "fig_room_track3_top.png", "fig_room_track3_error.png",
+           "fig_dropout_turn5_trajectories.png", "fig_dropout_turn5_error.png"]
 ANIMATIONS = ["room_track3.gif"]
 GIF_MAX_BYTES = 5 * 1024 * 1024
 SHORT_TRACK_LAPS = (0.8, 1.3)  # room_track3's 60 s at 0.25 m/s on its 13.9 m track: about one lap
@@ -213,6 +214,23 @@ def main():
         checks.check("room_track3_sonar_recorded", readings > 0.9 * 3 * 8 * 10 * 60, "%d readings" % readings)
         frames = track.get("animation_frames", 0)
         checks.check("room_track3_animation_frames", frames > 10, "%d frames" % frames)
+    # The drop-out run (--short: robot3 fails at 10 s and is revived at 25 s): two designs, each running on every
+    # robot of it within 0.5 s of the detection, all five robots again at the end and in formation, no collision.
+    dropout = metrics.get("dropout")
+    checks.check("summary_has_dropout", "## Drop-out run" in text and dropout is not None)
+    if dropout:
+        designs = dropout.get("designs", [])
+        checks.check("dropout_two_designs", [len(d["robots"]) for d in designs] == [4, 5],
+                     "robots per design: %s" % [len(d["robots"]) for d in designs])
+        slow = [d["version"] for d in designs if not number(d.get("active_on_all")) < 0.5]
+        checks.check("dropout_switch_latency", not slow,
+                     "designs active on every robot within 0.5 s; slower: %s" % slow)
+        final = number(dropout.get("final_error"))
+        checks.check("dropout_re_formed", dropout.get("final_robots") == 5 and final < TOLERANCE,
+                     "%s robots, final error %.4f < %.2f" % (dropout.get("final_robots"), final, TOLERANCE))
+        distance = number(dropout.get("min_distance"))
+        checks.check("dropout_no_collision", dropout.get("collisions") == 0 and distance > ROBOT_DIAMETER,
+                     "%s collisions, min distance %.3f m" % (dropout.get("collisions"), distance))
     c, d = metrics.get("paper_section4/centralized"), metrics.get("paper_section4/decentralized")
     if c and d:
         # The paper's claim: the observers reproduce the centralized law once they have converged, so both reach

@@ -10,3 +10,4 @@ geometry_msgs/Twist applied  # what reached cmd_vel (with the safety layer: what
 bool safety_limited          # the safety layer applied less than the controller commanded
 bool saturated
 uint32 event_id              # latest schedule event seen
+uint32 design_version        # the design the controller runs (0: the launch design; docs/dropout.md)

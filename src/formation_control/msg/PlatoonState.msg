@@ -36,3 +36,7 @@ float64 reference_arc_length     # s_ref = mean_j(s_j - p_j) [m], unwrapped (lap
 float64[] track_curvature        # per robot, the curvature its lane feeds forward at its projection [1/m]
                                  # (laneCurvature: the track's, ramped at joints; the centralised baseline uses
                                  # it, each observer controller finds its own); empty off a track
+# The design in force (docs/dropout.md): 0 the design loaded at launch, k > 0 the supervisor's DesignUpdate k.
+# robots and every per-robot and per-function array are that design's; a controller switches at the first broadcast
+# with a new version (appended last: older fields keep their place).
+uint32 design_version

@@ -901,7 +901,7 @@ Design readDesign(const std::string& text, const ReadOptions& options)
       fail(modePath(doc.mode, "robot"), "two blocks for robot '" + d.robots[robot] + "'");
     }
     seen[doc.mode][robot] = true;
-    if (wanted >= 0 && robot != wanted)
+    if (!options.read_robots || (wanted >= 0 && robot != wanted))
     {
       continue;
     }

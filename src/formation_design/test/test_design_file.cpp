@@ -198,6 +198,27 @@ TEST(DesignFile, OneRobotsBlockIsReadAlone)
   expectError(text, "not in the design 'wedge3' (robots: robot1, robot2, robot3)", ReadOptions::robotOnly("robot9"));
 }
 
+TEST(DesignFile, TheHeaderIsReadAloneButEveryBlockMustBeThere)
+{
+  const Design d = threeRobotDesign();
+  std::string text = writeDesign(d);
+  // The broadcaster's read: header only, so a corrupt robot block or model is not parsed.
+  const std::string corrupt = replaced(text, "---\nrobot: robot3\n", "---\nrobot: robot3\nB: [[unclosed\n");
+  const Design header = parseDesign(corrupt, ReadOptions::headerOnly());
+  EXPECT_EQ(header.H(), d.H());
+  EXPECT_EQ(header.robots, d.robots);
+  EXPECT_EQ(header.shapeNames(), d.shapeNames());
+  EXPECT_FALSE(header.model_loaded);
+  for (int i = 0; i < 3; ++i)
+  {
+    EXPECT_FALSE(header.robot_block_loaded[i]);
+  }
+  // A missing block is still an error.
+  const std::size_t block = text.find("---\nrobot: robot3\n");
+  ASSERT_NE(block, std::string::npos);
+  expectError(text.substr(0, block), "missing: no block for this robot", ReadOptions::headerOnly());
+}
+
 /// The three-robot design with one track mode (shape wedge on arcs of curvature 0.5 1/m), its matrices shifted.
 Design withTrackMode(const Design& d)
 {

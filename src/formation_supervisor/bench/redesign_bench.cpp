@@ -9,6 +9,10 @@
 // (observer_design::DesignOptions::max_rank_test_robots; design_formation uses 12, and so does the default here).
 #include <formation_supervisor/redesign.h>
 
+#include <formation_control/broadcast_tracker.h>
+#include <formation_control/observer_controller.h>
+#include <formation_control/platoon_broadcast.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -34,6 +38,69 @@ std::string chainSpecText(int num_robots)
   return "name: chain" + std::to_string(num_robots) + "\nrobots: [" + robots +
          "]\nnominal_speed: 2.0\nplatoon_functions: {tree: chain, alpha: 0.2, beta: 0.5}\nshapes:\n  line: [" +
          offsets + "]\ncontroller: {method: lqr, q: 1.0, r: [1.0, 1.0]}\nobserver: {method: auto}\n";
+}
+
+/// Seconds since `start`.
+double since(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The runtime's side of a switch to `reduced` (text `yaml`) from the team's design `full`, best of `runs` [s]:
+/// the broadcaster (parse the file's header, switch the encoder, encode the first broadcast) and one controller (its
+/// robot's block parsed and validated, the controller built, its first step), on poses in the line.
+struct SwitchTimes
+{
+  double broadcaster = std::numeric_limits<double>::infinity();
+  double controller = std::numeric_limits<double>::infinity();
+  double megabytes = 0.0;
+};
+SwitchTimes switchTimes(const formation_design::Design& full, const formation_supervisor::RedesignResult& reduced,
+                        int runs)
+{
+  using namespace formation_control;
+  SwitchTimes times;
+  times.megabytes = static_cast<double>(reduced.design_yaml.size()) / 1e6;
+  std::vector<Pose2D> team_poses, poses;
+  for (int i = 0; i < full.robotCount(); ++i)
+  {
+    team_poses.push_back(Pose2D{0.0, 1.0 * i, 0.0});
+    if (reduced.design.robotIndex(full.robots[static_cast<std::size_t>(i)]) >= 0)
+    {
+      poses.push_back(team_poses.back());
+    }
+  }
+  const std::string robot = reduced.robots.front();
+  for (int run = 0; run < runs; ++run)
+  {
+    PlatoonBroadcastEncoder encoder(full, initialFormationState(full, full.shapes.front().name, 0.0, 0.0));
+    encoder.encode(1.0, team_poses, nullptr);
+    auto start = std::chrono::steady_clock::now();
+    Design design;
+    std::string error;
+    if (!parseDesign(reduced.design_yaml, &design, &error, ReadOptions::headerOnly()))
+    {
+      std::printf("parse failed: %s\n", error.c_str());
+      return times;
+    }
+    encoder.switchDesign(design, 1);
+    const PlatoonBroadcast broadcast = encoder.encode(1.05, poses, nullptr);
+    times.broadcaster = std::min(times.broadcaster, since(start));
+
+    start = std::chrono::steady_clock::now();
+    DesignSwitch design_switch(robot);
+    if (!design_switch.offer(1, reduced.robots, reduced.design_yaml).empty())
+    {
+      return times;
+    }
+    const DesignSwitch::Step step = design_switch.onBroadcast(1);
+    ObserverController controller(*step.design, step.design->robotIndex(robot));
+    BroadcastTracker tracker(*step.design, 0.05, 0.3);
+    tracker.offer(broadcast, 1.05);
+    controller.step(observerMeasurement(broadcast, 0, broadcast.theta_bar[0]), 0.05);
+    times.controller = std::min(times.controller, since(start));
+  }
+  return times;
 }
 
 /// Goal of the issue (12, section 3) for the redesign latency [s].
@@ -80,6 +147,8 @@ int main(int argc, char** argv)
   std::printf("%4s %4s %8s | %8s %8s %8s %8s %8s %8s %8s | %8s %8s %8s %8s %6s %s\n", "N", "n", "reduce", "model",
               "ranks", "zeros", "fixed", "ctrl", "observ", "verif", "design", "verify", "serial", "TOTAL", "goal", "");
   std::vector<std::pair<int, double>> cached_seconds;
+  std::vector<std::pair<int, SwitchTimes>> switch_seconds;
+  std::vector<double> fresh_seconds;
   for (const int n_robots : sizes)
   {
     const observer_design::SpecParseResult parsed = observer_design::parseSpecText(chainSpecText(n_robots + 1));
@@ -125,7 +194,12 @@ int main(int argc, char** argv)
       cached = std::min(cached, redesigner.redesign(active).timings.total);
     }
     cached_seconds.emplace_back(n_robots, cached);
+    const formation_supervisor::RedesignResult full =
+        formation_supervisor::redesignFor(parsed.spec, parsed.spec.robots, 1, options);
+    // (infinite when the team's own design fails: printed as such, in the same row as its N)
+    switch_seconds.emplace_back(n_robots, full.ok() ? switchTimes(full.design, best, runs) : SwitchTimes());
     const auto& t = best.timings;
+    fresh_seconds.push_back(t.total);
     const double goal = goalSeconds(n_robots);
     std::printf("%4d %4d %8.5f | %8.5f %8.5f %8.5f %8.5f %8.5f %8.5f %8.5f | %8.5f %8.5f %8.5f %8.5f %6.3f %s\n",
                 n_robots, best.design.stateCount(), t.reduce, stage["model"], stage["ranks"], stage["zeros"],
@@ -141,6 +215,27 @@ int main(int argc, char** argv)
   for (const auto& c : cached_seconds)
   {
     std::printf("%4d %8.5f\n", c.first, c.second);
+  }
+  // Detection to the new design running on every robot: the redesign (precomputed: a look-up), then in parallel the
+  // broadcaster's and every controller's part, then the next broadcast (on average half the 20 Hz period, at most a
+  // whole one) and the controllers' first step on it. The transport of the update (its size printed) is not timed.
+  std::printf(
+      "the runtime's side of the switch, best of %d [s]; end-to-end = redesign + max(broadcaster, "
+      "controller) + the wait for the next broadcast (mean 0.025 s, at most 0.05 s at 20 Hz):\n",
+      runs);
+  std::printf("%4s %8s %11s %10s %10s %12s %12s %12s %6s %s\n", "N", "update", "broadcaster", "controller", "redesign",
+              "end-to-end", "precomputed", "worst(prec)", "goal", "");
+  for (std::size_t k = 0; k < switch_seconds.size(); ++k)
+  {
+    const int n = switch_seconds[k].first;
+    const SwitchTimes& st = switch_seconds[k].second;
+    const double runtime = std::max(st.broadcaster, st.controller);
+    const double fresh = fresh_seconds[k] + runtime + 0.025;
+    const double precomputed = cached_seconds[k].second + runtime + 0.025;
+    const double worst = cached_seconds[k].second + runtime + 0.05;
+    std::printf("%4d %6.2fMB %11.5f %10.5f %10.5f %12.5f %12.5f %12.5f %6.3f %s\n", n, st.megabytes, st.broadcaster,
+                st.controller, fresh_seconds[k], fresh, precomputed, worst, goalSeconds(n),
+                precomputed <= goalSeconds(n) ? "ok (precomputed)" : "MISSED");
   }
   return 0;
 }

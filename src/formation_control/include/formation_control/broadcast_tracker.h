@@ -8,7 +8,9 @@
 #include "formation_control/platoon_broadcast.h"
 
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace formation_control
 {
@@ -59,6 +61,52 @@ private:
   double timeout_;
   bool running_ = false;
   PlatoonBroadcast last_;  ///< the last used broadcast
+};
+
+/// The controllers' side of the supervisor's design switch (docs/dropout.md), ROS-free: keeps the newest design
+/// offered (DesignUpdate on /platoon/design) and tells, per broadcast, whether the controller runs on, switches to
+/// the design the broadcast carries, is left out of it, or has to wait for it.
+class DesignSwitch
+{
+public:
+  /// `robot`: the controller's robot ("" for the centralised baseline, which reads every robot's block);
+  /// `version`: the design it runs at the start (0: the launch design).
+  explicit DesignSwitch(std::string robot, uint32_t version = 0);
+
+  /// A new design `version` for `robots` (the file's text `design_yaml`). Returns "" when accepted, otherwise why
+  /// it is refused (the robot keeps what it has): not newer than the newest offered, robots not the file's, the
+  /// file unreadable (the one design reader's message). A design without this robot is accepted without reading
+  /// the file: the controller will stop its robot when the broadcast switches to it.
+  std::string offer(uint32_t version, const std::vector<std::string>& robots, const std::string& design_yaml);
+
+  struct Step
+  {
+    enum class Kind
+    {
+      SAME,      ///< the broadcast carries the design the controller runs
+      SWITCH,    ///< switch to `design` (version `version`) now, at this broadcast
+      LEFT_OUT,  ///< the broadcast's design has no place for this robot: stop it (keep the heartbeat)
+      WAITING    ///< the broadcast carries a design not (yet) offered here: hold the robot
+    };
+    Kind kind = Kind::SAME;
+    uint32_t version = 0;
+    std::shared_ptr<const Design> design;  ///< SWITCH: the design to run
+    std::string reason;                    ///< LEFT_OUT, WAITING: in words
+  };
+  /// The decision for a broadcast carrying `broadcast_version`. SWITCH and LEFT_OUT make that version current.
+  Step onBroadcast(uint32_t broadcast_version);
+
+  uint32_t version() const { return version_; }
+  bool leftOut() const { return left_out_; }
+
+private:
+  std::string robot_;
+  uint32_t version_ = 0;  ///< the design in force for this controller
+  bool left_out_ = false;
+  bool any_offer_ = false;
+  uint32_t offered_version_ = 0;  ///< the newest offered design
+  std::vector<std::string> offered_robots_;
+  std::shared_ptr<const Design> offered_;  ///< null when the robot is not in it
 };
 
 /// When a controller publishes its status on /diagnostics: at once when it changes, and while it is OK again every

@@ -51,6 +51,8 @@ struct PlatoonBroadcast
   double curvature = 0.0;               ///< kappa at the formation's reference point [1/m]
   double reference_arc_length = 0.0;    ///< s_ref = mean_j(s_j - p_j), unwrapped [m]
   std::vector<double> track_curvature;  ///< on a track, per robot: kappa at its projection [1/m]; else empty
+  /// The design in force: 0 the launch design, k > 0 the supervisor's design k (docs/dropout.md).
+  uint32_t design_version = 0;
 };
 
 /// The jump of S = [theta_bar; h] (size n) from broadcast `from` to broadcast `to` that the wraps and events between
@@ -98,10 +100,37 @@ public:
   /// receives what became of each. halt is false; the caller decides about halting.
   PlatoonBroadcast encode(double stamp, const std::vector<Pose2D>& poses, std::vector<CommandOutcome>* outcomes);
 
+  /// From the next broadcast on, the functions of `design` (the supervisor's design `version`, for the robots that
+  /// remain or rejoin; docs/dropout.md), in the same formation state: shape, path or track, events and sequence
+  /// numbers continue; the cumulative counters restart (sized for the new design: every controller re-initialises
+  /// at a new version); each robot in both designs keeps its track follower. Poses are then the new design's robots,
+  /// in its order. Throws std::invalid_argument (nothing changed) when the design lacks the current shape or the
+  /// queued commands' shapes, or has a track where the formation has none or the other way round.
+  /// A robot new to the formation (one that rejoins) gets its slot shifted to where it is, relative to the robots
+  /// that stay, and a robot whose slot the new design moves (close_ranks) keeps its old one: the broadcast that
+  /// switches shows no jump to anyone, and the shifts then ramp to zero at the join speeds (docs/dropout.md,
+  /// "Joining without a jump").
+  void switchDesign(const Design& design, uint32_t version);
+
+  /// [m/s] along and across the path at which a slot shift ramps to zero (both > 0; default 0.4 and 0.2). The ramp's
+  /// steps reach the observers as known jumps of h (event_jump_h_total), so they stay exact.
+  void setJoinSpeeds(double along, double across);
+
   const FormationState& state() const { return state_; }
+  const Design& design() const { return design_; }
+  uint32_t designVersion() const { return design_version_; }
 
 private:
   Design design_;
+  uint32_t design_version_ = 0;
+  bool counters_restart_ = false;  ///< the next broadcast is the first of a new design
+  std::vector<int> joiners_;       ///< robots of a new design to be placed where they are at its first broadcast
+  double join_speed_along_ = 0.4, join_speed_across_ = 0.2;  ///< [m/s]
+  /// At the first broadcast of a new design: shifts the joiners' slots to their current positions relative to the
+  /// robots that stay (their mean along- and cross-track error).
+  void placeJoiners(const std::vector<Pose2D>& poses);
+  /// Moves every slot shift towards zero by the join speeds over dt [s]; returns the jump of h it causes.
+  Vector rampSlotShift(const std::vector<Pose2D>& poses, double dt);
   FormationState state_;
   std::deque<std::pair<uint32_t, FormationEvent>> pending_;
   uint32_t last_command_id_ = 0;

@@ -89,7 +89,13 @@ struct FormationState
   int event_id = 0;                              ///< incremented by every applied event
   std::shared_ptr<const Track> track;            ///< set: the functions live on this track (no heading events)
   std::vector<ArcLengthFollower> arc_followers;  ///< track: per robot
+  /// Per robot, (p, q) [m] added to the shape's slot while the robot joins the formation (docs/dropout.md, "Joining
+  /// without a jump"): empty, or one row per robot. The broadcaster ramps it to zero.
+  Matrix slot_shift;
 };
+
+/// The slots the functions are evaluated against: the active shape's offsets plus the state's slot_shift.
+Matrix slotOffsets(const Design& design, const FormationState& state);
 
 /// The formation's initial state: `shape`, the design's first path segment through (point_x, point_y), and the
 /// design's track when its scenario has one.

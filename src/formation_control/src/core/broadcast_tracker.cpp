@@ -1,5 +1,6 @@
 #include "formation_control/broadcast_tracker.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace formation_control
@@ -88,6 +89,73 @@ bool StatusAnnouncer::shouldAnnounce(bool ok, const std::string& message, double
   last_message_ = message;
   last_time_ = now;
   return true;
+}
+
+DesignSwitch::DesignSwitch(std::string robot, uint32_t version) : robot_(std::move(robot)), version_(version) {}
+
+std::string DesignSwitch::offer(uint32_t version, const std::vector<std::string>& robots,
+                                const std::string& design_yaml)
+{
+  const std::string name = "design version " + std::to_string(version);
+  if (version == 0 || (any_offer_ && version <= offered_version_) || (!any_offer_ && version <= version_))
+  {
+    return name + " refused: not newer than the newest one (" +
+           std::to_string(any_offer_ ? offered_version_ : version_) + ")";
+  }
+  const bool present = robot_.empty() || std::find(robots.begin(), robots.end(), robot_) != robots.end();
+  std::shared_ptr<Design> design;
+  if (present)
+  {
+    design = std::make_shared<Design>();
+    std::string error;
+    const ReadOptions options = robot_.empty() ? ReadOptions() : ReadOptions::robotOnly(robot_);
+    if (!parseDesign(design_yaml, design.get(), &error, options))
+    {
+      return name + " refused: " + error;
+    }
+    if (design->robots != robots)
+    {
+      return name + " refused: its file's robots are not the update's robots";
+    }
+  }
+  any_offer_ = true;
+  offered_version_ = version;
+  offered_robots_ = robots;
+  offered_ = design;
+  return "";
+}
+
+DesignSwitch::Step DesignSwitch::onBroadcast(uint32_t broadcast_version)
+{
+  Step step;
+  step.version = broadcast_version;
+  if (broadcast_version == version_)
+  {
+    step.kind = left_out_ ? Step::Kind::LEFT_OUT : Step::Kind::SAME;
+    if (left_out_)
+    {
+      step.reason = "not in design version " + std::to_string(version_);
+    }
+    return step;
+  }
+  if (!any_offer_ || broadcast_version != offered_version_)
+  {
+    step.kind = Step::Kind::WAITING;
+    step.reason = "the broadcast carries design version " + std::to_string(broadcast_version) +
+                  ", not received here (running " + std::to_string(version_) + ")";
+    return step;
+  }
+  version_ = broadcast_version;
+  left_out_ = !offered_;
+  if (left_out_)
+  {
+    step.kind = Step::Kind::LEFT_OUT;
+    step.reason = "not in design version " + std::to_string(version_);
+    return step;
+  }
+  step.kind = Step::Kind::SWITCH;
+  step.design = offered_;
+  return step;
 }
 
 }  // namespace formation_control

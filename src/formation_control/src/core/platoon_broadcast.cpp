@@ -2,6 +2,7 @@
 
 #include "formation_control/observer_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -186,6 +187,119 @@ PlatoonBroadcastEncoder::PlatoonBroadcastEncoder(const Design& design, const For
   }
 }
 
+void PlatoonBroadcastEncoder::switchDesign(const Design& design, uint32_t version)
+{
+  if (!design.hasShape(state_.shape))
+  {
+    throw std::invalid_argument("design version " + std::to_string(version) + " has no shape '" + state_.shape +
+                                "' (the active shape)");
+  }
+  for (const auto& command : pending_)
+  {
+    if (!command.second.shape.empty() && !design.hasShape(command.second.shape))
+    {
+      throw std::invalid_argument("design version " + std::to_string(version) + " has no shape '" +
+                                  command.second.shape + "' (of a queued formation command)");
+    }
+  }
+  if (static_cast<bool>(design.scenario.track) != static_cast<bool>(state_.track))
+  {
+    throw std::invalid_argument("design version " + std::to_string(version) +
+                                (state_.track ? " has no track, the formation drives on one" :
+                                                " has a track, the formation drives on a straight path"));
+  }
+  // A robot's arc length carries its laps: keep it; a robot new to the formation starts fresh (put on the others'
+  // lap at its first evaluation). A robot that stays keeps the slot it has (its shift is the old slot minus the new
+  // one); a new one is placed where it is at the first broadcast.
+  const int robot_count = design.robotCount();
+  std::vector<ArcLengthFollower> followers(static_cast<std::size_t>(robot_count));
+  const Matrix old_slots = slotOffsets(design_, state_);
+  const Matrix& new_slots = design.shapeOffsets(state_.shape);
+  Matrix shift = Matrix::Zero(robot_count, 2);
+  std::vector<int> joiners;
+  for (int j = 0; j < robot_count; ++j)
+  {
+    const int old_index = design_.robotIndex(design.robots[static_cast<std::size_t>(j)]);
+    if (old_index < 0)
+    {
+      joiners.push_back(j);
+      continue;
+    }
+    if (static_cast<std::size_t>(old_index) < state_.arc_followers.size())
+    {
+      followers[static_cast<std::size_t>(j)] = state_.arc_followers[static_cast<std::size_t>(old_index)];
+    }
+    shift.row(j) = old_slots.row(old_index) - new_slots.row(j);
+  }
+  state_.arc_followers = std::move(followers);
+  state_.slot_shift = shift;
+  joiners_ = joiners.size() < static_cast<std::size_t>(robot_count) ? joiners : std::vector<int>();
+  design_ = design;
+  design_version_ = version;
+  counters_restart_ = true;
+}
+
+void PlatoonBroadcastEncoder::setJoinSpeeds(double along, double across)
+{
+  if (!(along > 0.0) || !(across > 0.0) || !std::isfinite(along) || !std::isfinite(across))
+  {
+    throw std::invalid_argument("join speeds must be finite and > 0 [m/s], got " + std::to_string(along) + " and " +
+                                std::to_string(across));
+  }
+  join_speed_along_ = along;
+  join_speed_across_ = across;
+}
+
+void PlatoonBroadcastEncoder::placeJoiners(const std::vector<Pose2D>& poses)
+{
+  const PlatoonEvaluation current = evaluateFormation(design_, &state_, poses);
+  const Matrix slots = slotOffsets(design_, state_);
+  double along = 0.0, across = 0.0;
+  int staying = 0;
+  for (int j = 0; j < design_.robotCount(); ++j)
+  {
+    if (std::find(joiners_.begin(), joiners_.end(), j) == joiners_.end())
+    {
+      along += current.xi(j) - slots(j, 0);
+      across += current.eta(j) - slots(j, 1);
+      ++staying;
+    }
+  }
+  along /= staying;
+  across /= staying;
+  for (const int j : joiners_)
+  {
+    state_.slot_shift(j, 0) = current.xi(j) - along - design_.shapeOffsets(state_.shape)(j, 0);
+    state_.slot_shift(j, 1) = current.eta(j) - across - design_.shapeOffsets(state_.shape)(j, 1);
+  }
+  joiners_.clear();
+}
+
+Vector PlatoonBroadcastEncoder::rampSlotShift(const std::vector<Pose2D>& poses, double dt)
+{
+  const Vector before = evaluateFormation(design_, &state_, poses).h;
+  bool any_left = false;
+  for (int j = 0; j < state_.slot_shift.rows(); ++j)
+  {
+    const double along = std::abs(state_.slot_shift(j, 0)), across = std::abs(state_.slot_shift(j, 1));
+    // Both components reach zero together: a straight line to the slot in the path frame, at the join speeds.
+    const double time_left = std::max(along / join_speed_along_, across / join_speed_across_);
+    if (time_left <= dt)
+    {
+      state_.slot_shift.row(j).setZero();
+      continue;
+    }
+    state_.slot_shift.row(j) *= 1.0 - dt / time_left;
+    any_left = true;
+  }
+  Vector jump = evaluateFormation(design_, &state_, poses).h - before;
+  if (!any_left)
+  {
+    state_.slot_shift.resize(0, 0);
+  }
+  return jump;
+}
+
 bool PlatoonBroadcastEncoder::queueCommand(uint32_t command_id, const FormationEvent& event)
 {
   if (any_command_ && command_id <= last_command_id_)
@@ -206,6 +320,17 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
   if (outcomes)
   {
     outcomes->clear();
+  }
+  // A new design's joiners are placed where they are; later broadcasts ramp the slot shifts to zero, each step a
+  // known jump of h.
+  Vector ramp_jump = Vector::Zero(function_count);
+  if (counters_restart_ && !joiners_.empty())
+  {
+    placeJoiners(poses);
+  }
+  else if (state_.slot_shift.size() > 0 && any_broadcast_)
+  {
+    ramp_jump = rampSlotShift(poses, std::max(0.0, stamp - last_.stamp));
   }
   const FormationState start = state_;
   const PlatoonEvaluation before = evaluateFormation(design_, &state_, poses);
@@ -248,12 +373,16 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
   const PlatoonEvaluation now = applied > 0 ? evaluateFormation(design_, &state_, poses) : before;
 
   PlatoonBroadcast msg = last_;
-  if (!any_broadcast_)
+  if (!any_broadcast_ || counters_restart_)
   {
     msg.wrap_turns.assign(robot_count, 0);
     msg.event_jump_h.assign(function_count, 0.0);
     msg.event_jump_h_total.assign(function_count, 0.0);
-    msg.event_stamp = stamp;
+    msg.event_heading_change_total = 0.0;
+    if (!any_broadcast_)
+    {
+      msg.event_stamp = stamp;
+    }
   }
   msg.event = applied > 0;
   const Matrix theta_columns = design_.H().rightCols(robot_count);
@@ -279,9 +408,13 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
     msg.event_heading_change_total += heading_change;
     msg.event_stamp = stamp;
   }
+  for (int j = 0; j < function_count; ++j)
+  {
+    msg.event_jump_h_total[j] += ramp_jump(j);  // not an event: the slot ramp's known jump
+  }
   // Wraps of theta_bar to (-pi, pi] since the previous broadcast, net of the event's heading change.
   Vector wraps = Vector::Zero(robot_count);
-  if (any_broadcast_)
+  if (any_broadcast_ && !counters_restart_)  // a new design's robots are not the last broadcast's
   {
     const double expected = msg.event ? -msg.event_heading_change : 0.0;
     for (int j = 0; j < robot_count; ++j)
@@ -333,8 +466,10 @@ PlatoonBroadcast PlatoonBroadcastEncoder::encode(double stamp, const std::vector
   msg.event_id = static_cast<uint32_t>(state_.event_id);
   msg.halt = false;
   msg.halt_reason.clear();
+  msg.design_version = design_version_;
   last_ = msg;
   any_broadcast_ = true;
+  counters_restart_ = false;
   return msg;
 }
 

@@ -1,7 +1,9 @@
 #include "formation_control/platoon_functions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace formation_control
 {
@@ -86,7 +88,18 @@ PlatoonEvaluation evaluatePlatoonOnTrack(const Matrix& H, const Matrix& offsets,
   {
     followers->assign(poses.size(), ArcLengthFollower());
   }
-  const bool fresh = !(*followers)[0].started();
+  // Fresh followers (every one at the start; a robot that rejoins the formation later) project globally.
+  std::vector<bool> fresh(poses.size());
+  int anchor = -1;  // the first robot whose follower has run: the fresh ones are put on its lap
+  for (int j = 0; j < robot_count; ++j)
+  {
+    fresh[j] = !(*followers)[j].started();
+    if (!fresh[j] && anchor < 0)
+    {
+      anchor = j;
+    }
+  }
+  anchor = std::max(anchor, 0);
   PlatoonEvaluation result;
   result.xi.resize(robot_count);
   result.eta.resize(robot_count);
@@ -100,13 +113,17 @@ PlatoonEvaluation evaluatePlatoonOnTrack(const Matrix& H, const Matrix& offsets,
     result.eta(j) = f.d;
     result.theta_bar(j) = wrapAngle(poses[j].theta - f.heading);
   }
-  if (fresh && track.closed())
+  if (track.closed())
   {
-    // Global projections fall in [0, L): put each robot on robot 1's lap, so s_j - s_1 is near p_j - p_1.
+    // Global projections fall in [0, L): put each fresh robot on the anchor's lap, so s_j - s_a is near p_j - p_a.
     const double lap = track.length();
-    for (int j = 1; j < robot_count; ++j)
+    for (int j = 0; j < robot_count; ++j)
     {
-      const double gap = (result.xi(j) - offsets(j, 0)) - (result.xi(0) - offsets(0, 0));
+      if (!fresh[j] || j == anchor)
+      {
+        continue;
+      }
+      const double gap = (result.xi(j) - offsets(j, 0)) - (result.xi(anchor) - offsets(anchor, 0));
       result.xi(j) -= lap * std::round(gap / lap);
       (*followers)[j].resetTo(result.xi(j));
     }
@@ -136,9 +153,25 @@ FormationState initialFormationState(const Design& design, const std::string& sh
   return state;
 }
 
+Matrix slotOffsets(const Design& design, const FormationState& state)
+{
+  const Matrix& offsets = design.shapeOffsets(state.shape);
+  if (state.slot_shift.size() == 0)
+  {
+    return offsets;
+  }
+  if (state.slot_shift.rows() != offsets.rows() || state.slot_shift.cols() != offsets.cols())
+  {
+    throw std::invalid_argument("slot_shift is " + std::to_string(state.slot_shift.rows()) + " x " +
+                                std::to_string(state.slot_shift.cols()) + ", the shape's offsets " +
+                                std::to_string(offsets.rows()) + " x " + std::to_string(offsets.cols()));
+  }
+  return offsets + state.slot_shift;
+}
+
 PlatoonEvaluation evaluateFormation(const Design& design, FormationState* state, const std::vector<Pose2D>& poses)
 {
-  const Matrix& offsets = design.shapeOffsets(state->shape);
+  const Matrix offsets = slotOffsets(design, *state);
   if (state->track)
   {
     return evaluatePlatoonOnTrack(design.H(), offsets, *state->track, poses, &state->arc_followers);
@@ -149,7 +182,7 @@ PlatoonEvaluation evaluateFormation(const Design& design, FormationState* state,
 TrackReference trackReference(const Design& design, const FormationState& state, const PlatoonEvaluation& evaluation)
 {
   TrackReference reference;
-  reference.arc_length = formationArcLength(design.shapeOffsets(state.shape), evaluation);
+  reference.arc_length = formationArcLength(slotOffsets(design, state), evaluation);
   reference.point = state.track->at(reference.arc_length);
   reference.mode = design.modeIndex(state.shape, reference.point.curvature);
   return reference;
@@ -198,7 +231,7 @@ bool applyFormationEvent(const Design& design, const FormationEvent& event, cons
     *error = "need one pose per robot";
     return false;
   }
-  const Matrix& old_offsets = design.shapeOffsets(state->shape);
+  const Matrix old_offsets = slotOffsets(design, *state);
   const PlatoonEvaluation before = evaluateFormation(design, state, poses);
   FormationState next = *state;
   if (!event.shape.empty())

@@ -5,6 +5,7 @@
 
 #include <geometry_msgs/Twist.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace formation_control
@@ -16,6 +17,7 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   period_ = 1.0 / params.positiveNumber("rate", 20.0);
   timeout_ = params.positiveNumber("timeout", 0.3);
   const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
+  const std::string design_topic = params.text("design_topic", "/platoon/design");
   // With the sonar safety layers: each robot's demand goes to its layer, what it applied comes back.
   const std::string command_topic = params.text("command_topic", "cmd_vel");
   const std::string applied_topic = params.text("applied_topic", "");
@@ -30,21 +32,22 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   {
     track_ = std::make_shared<const Track>(Track::build(*design_.scenario.track));
   }
-  controller_ = std::make_unique<CentralizedController>(design_);
-  tracker_ = std::make_unique<BroadcastTracker>(design_, period_, timeout_);
-  for (const auto& robot : design_.robots)
+  team_ = design_.robots;
+  useDesign(design_);
+  for (const auto& robot : team_)
   {
     cmd_pubs_.push_back(nh.advertise<geometry_msgs::Twist>(robot + "/" + command_topic, 1));
     state_pubs_.push_back(nh.advertise<ObserverState>(robot + "/observer_state", 10));
   }
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
-  for (int i = 0; !applied_topic.empty() && i < design_.robotCount(); ++i)
+  for (int t = 0; !applied_topic.empty() && t < static_cast<int>(team_.size()); ++t)
   {
     // The limiter's reference is what the robot's safety layer applied.
     applied_subs_.push_back(nh.subscribe<geometry_msgs::Twist>(
-        design_.robots[i] + "/" + applied_topic, 10,
-        [this, i](const geometry_msgs::Twist::ConstPtr& m) {
-          if (running_ && std::isfinite(m->linear.x) && std::isfinite(m->angular.z))
+        team_[t] + "/" + applied_topic, 10,
+        [this, t](const geometry_msgs::Twist::ConstPtr& m) {
+          const int i = active_of_team_[t];
+          if (running_ && i >= 0 && std::isfinite(m->linear.x) && std::isfinite(m->angular.z))
           {
             controller_->resetApplied(i, {m->linear.x, m->angular.z});
           }
@@ -53,13 +56,64 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   }
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &CentralizedControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());
+  design_sub_ = nh.subscribe(design_topic, 1, &CentralizedControllerRos::onDesign, this);
   watchdog_ = nh.createTimer(ros::Duration(period_), &CentralizedControllerRos::onWatchdog, this);
   ROS_INFO_STREAM("centralized_controller: design '" << design_.name << "', " << design_.robotCount()
                                                      << " robots, u = F S, timeout " << timeout_ << " s");
 }
 
+void CentralizedControllerRos::useDesign(const Design& design)
+{
+  design_ = design;
+  active_of_team_.assign(team_.size(), -1);
+  for (std::size_t t = 0; t < team_.size(); ++t)
+  {
+    active_of_team_[t] = design_.robotIndex(team_[t]);
+  }
+  controller_ = std::make_unique<CentralizedController>(design_);
+  tracker_ = std::make_unique<BroadcastTracker>(design_, period_, timeout_);
+}
+
+void CentralizedControllerRos::onDesign(const DesignUpdate::ConstPtr& msg)
+{
+  std::string refusal;
+  for (std::size_t j = 0; refusal.empty() && j < msg->robots.size(); ++j)
+  {
+    if (std::find(team_.begin(), team_.end(), msg->robots[j]) == team_.end())
+    {
+      refusal = "design version " + std::to_string(msg->version) + " refused: robot '" + msg->robots[j] +
+                "' is not in the team this controller drives";
+    }
+  }
+  if (refusal.empty())
+  {
+    refusal = design_switch_.offer(msg->version, msg->robots, msg->design_yaml);
+  }
+  if (!refusal.empty())
+  {
+    ROS_ERROR_STREAM("centralized_controller: " << refusal);
+    publishDiagnostic(diagnostics_pub_, "formation_control: centralized controller", "platoon",
+                      diagnostic_msgs::DiagnosticStatus::WARN, refusal);
+    return;
+  }
+  ROS_INFO_STREAM("centralized_controller: design version " << msg->version << " received (" << msg->robots.size()
+                                                            << " robots: " << msg->reason << ")");
+}
+
 void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 {
+  const DesignSwitch::Step next = design_switch_.onBroadcast(msg->design_version);
+  if (next.kind == DesignSwitch::Step::Kind::WAITING)
+  {
+    stop(next.reason);
+    return;
+  }
+  if (next.kind == DesignSwitch::Step::Kind::SWITCH)
+  {
+    useDesign(*next.design);
+    ROS_INFO_STREAM("centralized_controller: switched to design version " << next.version << " ("
+                                                                          << design_.robotCount() << " robots)");
+  }
   const PlatoonBroadcast broadcast = fromMessage(*msg);
   const BroadcastDecision decision = tracker_->offer(broadcast, ros::Time::now().toSec());
   if (decision.action == BroadcastDecision::Action::STOP)
@@ -109,15 +163,25 @@ void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector
                                        const Vector& s)
 {
   const int robot_count = design_.robotCount();
-  for (int i = 0; i < robot_count; ++i)
+  for (std::size_t t = 0; t < team_.size(); ++t)
   {
+    const int i = active_of_team_[t];
+    ObserverState::Ptr state(new ObserverState);
+    state->header.stamp = stamp;
+    state->robot = team_[t];
+    state->design_version = design_switch_.version();
+    if (i < 0)
+    {
+      // Not in the design in force: told to stand still, its state says so (a heartbeat of the baseline).
+      cmd_pubs_[t].publish(geometry_msgs::Twist());
+      state->status = "not in design version " + std::to_string(design_switch_.version());
+      state_pubs_[t].publish(state);
+      continue;
+    }
     geometry_msgs::Twist cmd;
     cmd.linear.x = steps[i].applied.linear;
     cmd.angular.z = steps[i].applied.angular;
-    cmd_pubs_[i].publish(cmd);
-    ObserverState::Ptr state(new ObserverState);
-    state->header.stamp = stamp;
-    state->robot = design_.robots[i];
+    cmd_pubs_[t].publish(cmd);
     state->running = running_;
     state->status = status_;
     if (running_)
@@ -130,7 +194,7 @@ void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector
     state->applied = cmd;
     state->saturated = steps[i].saturated;
     state->event_id = event_id_;
-    state_pubs_[i].publish(state);
+    state_pubs_[t].publish(state);
   }
   if (announcer_.shouldAnnounce(running_, status_, ros::Time::now().toSec()))
   {

@@ -333,6 +333,7 @@ PlatoonBroadcast fromMessage(const PlatoonState& msg)
   b.curvature = msg.curvature;
   b.reference_arc_length = msg.reference_arc_length;
   b.track_curvature = msg.track_curvature;
+  b.design_version = msg.design_version;
   return b;
 }
 
@@ -366,6 +367,7 @@ PlatoonState::Ptr toMessage(const PlatoonBroadcast& b, const std::string& frame_
   msg->curvature = b.curvature;
   msg->reference_arc_length = b.reference_arc_length;
   msg->track_curvature = b.track_curvature;
+  msg->design_version = b.design_version;
   return msg;
 }
 

@@ -28,6 +28,7 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   map_frame_ = params.text("map_frame", "map");
   odom_frame_ = params.text("odom_frame", robot_ + "/odom");
   const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
+  const std::string design_topic = params.text("design_topic", "/platoon/design");
   // With the sonar safety layer: the demand goes to it, and what it applied comes back for the observer.
   const std::string command_topic = params.text("command_topic", "cmd_vel");
   const std::string applied_topic = params.text("applied_topic", "");
@@ -47,19 +48,8 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   {
     throw ConfigurationError(std::string(e.what()) + " [robot from parameter ~robot, default: the namespace]");
   }
-  robot_index_ = design.robotIndex(robot_);
-  controller_ = std::make_unique<ObserverController>(design, robot_index_);
-  nominal_speed_ = design.nominal_speed;
-  limits_ = design.limits;
-  for (const Shape& shape : design.shapes)
-  {
-    lanes_[shape.name] = shape.offsets(robot_index_, 1);
-  }
-  if (design.scenario.track)
-  {
-    track_ = std::make_shared<const Track>(Track::build(*design.scenario.track));
-  }
-  tracker_ = std::make_unique<BroadcastTracker>(design, period_, timeout_);
+  useDesign(design);
+  design_switch_ = DesignSwitch(robot_);
   ROS_INFO_STREAM("observer_controller " << robot_ << ": design '" << design.name << "', observer order "
                                          << controller_->order() << ", rate " << 1.0 / period_ << " Hz, timeout "
                                          << timeout_ << " s, heading from odom + " << map_frame_ << " -> "
@@ -77,7 +67,39 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   }
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &ObserverControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());
+  design_sub_ = nh.subscribe(design_topic, 1, &ObserverControllerRos::onDesign, this);
   watchdog_ = nh.createTimer(ros::Duration(period_), &ObserverControllerRos::onWatchdog, this);
+}
+
+void ObserverControllerRos::useDesign(const Design& design)
+{
+  robot_index_ = design.robotIndex(robot_);
+  controller_ = std::make_unique<ObserverController>(design, robot_index_);
+  nominal_speed_ = design.nominal_speed;
+  limits_ = design.limits;
+  for (const Shape& shape : design.shapes)
+  {
+    lanes_[shape.name] = shape.offsets(robot_index_, 1);
+  }
+  if (design.scenario.track)
+  {
+    track_ = std::make_shared<const Track>(Track::build(*design.scenario.track));
+  }
+  tracker_ = std::make_unique<BroadcastTracker>(design, period_, timeout_);
+}
+
+void ObserverControllerRos::onDesign(const DesignUpdate::ConstPtr& msg)
+{
+  const std::string refusal = design_switch_.offer(msg->version, msg->robots, msg->design_yaml);
+  if (!refusal.empty())
+  {
+    ROS_ERROR_STREAM("observer_controller " << robot_ << ": " << refusal);
+    publishDiagnostic(diagnostics_pub_, "formation_control: " + robot_ + " observer controller", robot_,
+                      diagnostic_msgs::DiagnosticStatus::WARN, refusal, {});
+    return;
+  }
+  ROS_INFO_STREAM("observer_controller " << robot_ << ": design version " << msg->version << " received ("
+                                         << msg->robots.size() << " robots: " << msg->reason << ")");
 }
 
 void ObserverControllerRos::onStaticTf(const tf2_msgs::TFMessage::ConstPtr& msg)
@@ -117,6 +139,21 @@ bool ObserverControllerRos::mapHeading(double* theta)
 void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 {
   const ros::Time now = ros::Time::now();
+  const DesignSwitch::Step next = design_switch_.onBroadcast(msg->design_version);
+  if (next.kind == DesignSwitch::Step::Kind::WAITING || next.kind == DesignSwitch::Step::Kind::LEFT_OUT)
+  {
+    if (running_ || status_ != next.reason)
+    {
+      stop(next.reason);  // a robot left out stands still; its heartbeat goes on (onWatchdog)
+    }
+    return;
+  }
+  if (next.kind == DesignSwitch::Step::Kind::SWITCH)
+  {
+    useDesign(*next.design);  // its tracker initialises the observer at this broadcast (z = L pinv(C) y)
+    ROS_INFO_STREAM("observer_controller " << robot_ << ": switched to design version " << next.version << " ("
+                                           << next.design->robotCount() << " robots)");
+  }
   const PlatoonBroadcast broadcast = fromMessage(*msg);
   const BroadcastDecision decision = tracker_->offer(broadcast, now.toSec());
   if (decision.action == BroadcastDecision::Action::STOP)
@@ -206,8 +243,11 @@ void ObserverControllerRos::onWatchdog(const ros::TimerEvent&)
   }
   else if (!running_)
   {
-    // Keep telling a stopped robot to stand still (its own cmd_vel watchdog may be longer than ours).
+    // Keep telling a stopped robot to stand still (its own cmd_vel watchdog may be longer than ours), and keep the
+    // heartbeat: the supervisor tells a stopped controller from a dead one by it.
     cmd_pub_.publish(geometry_msgs::Twist());
+    ControllerStep zero;
+    publishState(now, Vector(), zero);
   }
   reportStatus();
 }
@@ -279,6 +319,7 @@ void ObserverControllerRos::publishState(const ros::Time& stamp, const Vector& y
   state->applied.angular.z = step.applied.angular;
   state->saturated = step.saturated;
   state->event_id = last_event_id_;
+  state->design_version = design_switch_.version();
   if (awaiting_applied_)
   {
     pending_state_ = state;  // published when the safety layer says what it applied (onApplied)

@@ -3,6 +3,7 @@
 #include "formation_control/parameter_rules.h"
 #include "formation_control/ros/common.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -32,11 +33,20 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   initial_shape = params.choice("initial_shape", initial_shape, design_.shapeNames());
   const std::vector<double> point = params.numbers("path_point", {0.0, 0.0}, 2, "[x, y] in metres");
   const std::string state_topic = params.text("state_topic", "/platoon/state");
+  const std::string design_topic = params.text("design_topic", "/platoon/design");
+  const double join_speed = params.positiveNumber("join_speed", 0.45);
+  const double join_lateral_speed = params.positiveNumber("join_lateral_speed", 0.2);
   robot_radius_ = params.positiveNumber("robot_radius", formation_design::AMIGOBOT_RADIUS);
   params.throwIfAnyProblem();
   encoder_ = std::make_unique<PlatoonBroadcastEncoder>(
       design_, initialFormationState(design_, initial_shape, point[0], point[1]));
+  encoder_->setJoinSpeeds(join_speed, join_lateral_speed);
 
+  team_ = design_.robots;
+  for (int i = 0; i < design_.robotCount(); ++i)
+  {
+    team_index_.push_back(i);
+  }
   const int robot_count = design_.robotCount();
   topic_poses_.resize(robot_count);
   controller_heard_.resize(robot_count);
@@ -69,6 +79,7 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
   }
   command_sub_ = nh.subscribe("/platoon/command", 10, &PlatoonBroadcaster::onCommand, this);
+  design_sub_ = nh.subscribe(design_topic, 1, &PlatoonBroadcaster::onDesign, this);
   state_pub_ = nh.advertise<PlatoonState>(state_topic, 5);
   marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/platoon/markers", 2);
   trails_.resize(robot_count);
@@ -109,6 +120,53 @@ void PlatoonBroadcaster::onCommand(const FormationCommand::ConstPtr& msg)
   encoder_->queueCommand(msg->command_id, event);  // false: already queued (a latched re-delivery)
 }
 
+void PlatoonBroadcaster::onDesign(const DesignUpdate::ConstPtr& msg)
+{
+  const std::string name = "design version " + std::to_string(msg->version);
+  auto refuse = [&](const std::string& why) {
+    report(diagnostic_msgs::DiagnosticStatus::ERROR, name + " refused: " + why);
+    ROS_ERROR_STREAM("platoon_broadcaster: " << name << " refused: " << why);
+  };
+  if (msg->version <= encoder_->designVersion())
+  {
+    return;  // a latched re-delivery of the design in force (or an older one)
+  }
+  // The header is what the broadcaster evaluates (the robots' blocks are their controllers' to check): at N = 20 it
+  // reads in a tenth of the whole file's time.
+  Design design;
+  std::string error;
+  if (!parseDesign(msg->design_yaml, &design, &error, ReadOptions::headerOnly()))
+  {
+    return refuse(error);
+  }
+  std::vector<int> team_index;
+  for (const std::string& robot : design.robots)
+  {
+    const auto it = std::find(team_.begin(), team_.end(), robot);
+    if (it == team_.end() || (!team_index.empty() && it - team_.begin() <= team_index.back()))
+    {
+      return refuse("robot '" + robot + "' is not in the team, or not in the team's order");
+    }
+    team_index.push_back(static_cast<int>(it - team_.begin()));
+  }
+  if (design.robots != msg->robots)
+  {
+    return refuse("its file's robots are not the update's robots");
+  }
+  try
+  {
+    encoder_->switchDesign(design, msg->version);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    return refuse(e.what());
+  }
+  design_ = design;
+  team_index_ = team_index;
+  ROS_INFO_STREAM("platoon_broadcaster: " << name << " (" << design_.robotCount()
+                                          << " robots) from the next broadcast: " << msg->reason);
+}
+
 bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why)
 {
   std::ostringstream problems;
@@ -119,7 +177,7 @@ bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* 
     Pose2D& pose = (*poses)[i];
     if (pose_source_ != "tf")
     {
-      const TopicPose& last = topic_poses_[i];
+      const TopicPose& last = topic_poses_[team_index_[i]];
       if (!last.received)
       {
         problems << robot << ": no pose yet (" << pose_source_ << "); ";
@@ -202,7 +260,8 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
     std::ostringstream silent;
     for (int i = 0; i < design_.robotCount(); ++i)
     {
-      if (!controller_heard_[i].isZero() && (now - controller_heard_[i]).toSec() > controller_timeout_)
+      const ros::Time& heard = controller_heard_[team_index_[i]];
+      if (!heard.isZero() && (now - heard).toSec() > controller_timeout_)
       {
         silent << (silent.tellp() > 0 ? ", " : "") << design_.robots[i] << " controller silent";
       }
@@ -258,10 +317,11 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses, const 
       geometry_msgs::Point p;
       p.x = poses[i].x;
       p.y = poses[i].y;
-      trails_[i].push_back(p);
-      if (trails_[i].size() > 2000)
+      auto& trail = trails_[team_index_[i]];
+      trail.push_back(p);
+      if (trail.size() > 2000)
       {
-        trails_[i].erase(trails_[i].begin(), trails_[i].begin() + 1000);
+        trail.erase(trail.begin(), trail.begin() + 1000);
       }
     }
   }
@@ -284,13 +344,13 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses, const 
     return m;
   };
   const FormationState& state = encoder_->state();
-  const Matrix& offsets = design_.shapeOffsets(state.shape);
+  const Matrix offsets = slotOffsets(design_, state);  // a joining robot's slot moves to its place
   double ref_x = 0.0, ref_y = 0.0;
   formationReferencePoint(offsets, state.segment, poses, &ref_x, &ref_y);
   const double c = std::cos(state.segment.heading), s = std::sin(state.segment.heading);
   for (std::size_t i = 0; i < poses.size(); ++i)
   {
-    const int id = static_cast<int>(i);
+    const int id = team_index_[i];  // a robot keeps its markers across designs
     visualization_msgs::Marker slot = base("slots", id, visualization_msgs::Marker::CYLINDER);
     slot.pose.position.x = ref_x + c * offsets(i, 0) - s * offsets(i, 1);
     slot.pose.position.y = ref_y + s * offsets(i, 0) + c * offsets(i, 1);
@@ -325,7 +385,7 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses, const 
     heading.color.r = heading.color.g = 1.0;
     array.markers.push_back(heading);
     visualization_msgs::Marker trail = base("trails", id, visualization_msgs::Marker::LINE_STRIP);
-    trail.points = trails_[i];
+    trail.points = trails_[team_index_[i]];
     trail.scale.x = 0.03;
     trail.color.r = 0.3;
     trail.color.g = 0.3;

@@ -20,11 +20,9 @@
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
-#include <ros/network.h>
 #include <ros/ros.h>
 #include <std_msgs/Float64.h>
 #include <std_msgs/UInt32.h>
-#include <xmlrpcpp/XmlRpcClient.h>
 
 #include <algorithm>
 #include <cmath>
@@ -430,26 +428,6 @@ protected:
     const bool in_outage =
         check_ == "outage" && cut_start_ >= 0.0 && t >= cut_start_ && t < cut_start_ + stale_for_ + recovery_time_;
     return (check_ == "stale" && t >= stale_at_) || (check_ == "kill" && t >= kill_at_) || in_outage;
-  }
-
-  /// Asks a node to shut down through its XML-RPC API, as `rosnode kill` does (but within milliseconds).
-  static bool killNode(const std::string& node)
-  {
-    XmlRpc::XmlRpcValue args, result, payload;
-    args[0] = ros::this_node::getName();
-    args[1] = node;
-    std::string host;
-    uint32_t port = 0;
-    if (!ros::master::execute("lookupNode", args, result, payload, true) ||
-        !ros::network::splitURI(static_cast<std::string>(payload), host, port))
-    {
-      return false;
-    }
-    XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
-    XmlRpc::XmlRpcValue kill_args, kill_result;
-    kill_args[0] = ros::this_node::getName();
-    kill_args[1] = std::string("killed by formation_checker");
-    return client.execute("shutdown", kill_args, kill_result);
   }
 
   /// Waits until `until` [s] after the run's t = 0 (sim time 0, or on the wall clock the first broadcast).

@@ -30,6 +30,7 @@ public:
 struct ReadOptions
 {
   bool read_model = true;            ///< A, F and the global verification (the centralised law needs them)
+  bool read_robots = true;           ///< false: no robot block is read (they must still be there)
   std::optional<std::string> robot;  ///< read only this robot's block; all robots when empty
 
   static ReadOptions robotOnly(const std::string& name)
@@ -37,6 +38,14 @@ struct ReadOptions
     ReadOptions options;
     options.read_model = false;
     options.robot = name;
+    return options;
+  }
+  /// The header only: what the broadcaster needs (functions, shapes, limits, track modes, scenario).
+  static ReadOptions headerOnly()
+  {
+    ReadOptions options;
+    options.read_model = false;
+    options.read_robots = false;
     return options;
   }
 };

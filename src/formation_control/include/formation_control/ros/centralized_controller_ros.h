@@ -3,6 +3,7 @@
 #ifndef FORMATION_CONTROL_ROS_CENTRALIZED_CONTROLLER_ROS_H
 #define FORMATION_CONTROL_ROS_CENTRALIZED_CONTROLLER_ROS_H
 
+#include "formation_control/DesignUpdate.h"
 #include "formation_control/PlatoonState.h"
 #include "formation_control/broadcast_tracker.h"
 #include "formation_control/observer_controller.h"
@@ -25,11 +26,19 @@ public:
 
 private:
   void onPlatoon(const PlatoonState::ConstPtr& msg);
+  /// The supervisor's new design (docs/dropout.md): validated now, switched to at the broadcast that carries it.
+  void onDesign(const DesignUpdate::ConstPtr& msg);
+  /// Runs `design` (for a subset of the team) from now on; the next broadcast starts a new run.
+  void useDesign(const Design& design);
   void onWatchdog(const ros::TimerEvent& event);
   void stop(const std::string& why);
   void publish(const ros::Time& stamp, const std::vector<ControllerStep>& steps, const Vector& s);
 
-  Design design_;
+  Design design_;                    ///< the design in force
+  std::vector<std::string> team_;    ///< every robot (the launch design's): one cmd_vel and observer_state each
+  std::vector<int> active_of_team_;  ///< per team robot, its index in design_ (-1: not in it, told to stand still)
+  DesignSwitch design_switch_{""};
+  ros::Subscriber design_sub_;
   double period_ = 0.05, timeout_ = 0.3;
   /// [s] expected time from a command to the robot (a cmd_vel link's mean delay). When > 0, each robot's track
   /// feed-forward is taken at its slot, ahead by the broadcast's age plus this latency (docs/link_emulator.md).

@@ -3,6 +3,7 @@
 #ifndef FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H
 #define FORMATION_CONTROL_ROS_OBSERVER_CONTROLLER_ROS_H
 
+#include "formation_control/DesignUpdate.h"
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
 #include "formation_control/broadcast_tracker.h"
@@ -30,6 +31,10 @@ public:
 
 private:
   void onPlatoon(const PlatoonState::ConstPtr& msg);
+  /// The supervisor's new design (docs/dropout.md): validated now, switched to at the broadcast that carries it.
+  void onDesign(const DesignUpdate::ConstPtr& msg);
+  /// Runs `design` from now on: its gains, lanes and broadcast protocol; the observer re-initialises at once.
+  void useDesign(const Design& design);
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
   void onStaticTf(const tf2_msgs::TFMessage::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent& event);
@@ -49,6 +54,8 @@ private:
   std::string map_frame_, odom_frame_;
   std::unique_ptr<ObserverController> controller_;
   std::unique_ptr<BroadcastTracker> tracker_;  ///< the protocol: validation, order, gaps, jumps
+  DesignSwitch design_switch_{""};             ///< the supervisor's designs: which one runs
+  ros::Subscriber design_sub_;
   StatusAnnouncer announcer_;
 
   ros::Subscriber platoon_sub_, odom_sub_, tf_static_sub_;

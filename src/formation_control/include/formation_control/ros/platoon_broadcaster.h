@@ -4,6 +4,7 @@
 #ifndef FORMATION_CONTROL_ROS_PLATOON_BROADCASTER_H
 #define FORMATION_CONTROL_ROS_PLATOON_BROADCASTER_H
 
+#include "formation_control/DesignUpdate.h"
 #include "formation_control/FormationCommand.h"
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
@@ -31,13 +32,17 @@ public:
   /// pose_topic_pattern ({robot}/pose), odometry_topic_pattern ({robot}/ground_truth): topic names with {robot}
   /// replaced by each robot's name; map_frame (map), base_frame_suffix (/base_link, tf), monitor_controllers
   /// (true), controller_timeout [s] (1.0),
-  /// initial_shape, path_point [x, y] (m), state_topic (/platoon/state), robot_radius [m] (0.18, rviz only).
+  /// initial_shape, path_point [x, y] (m), state_topic (/platoon/state), robot_radius [m] (0.18, rviz only),
+  /// design_topic (/platoon/design), join_speed and join_lateral_speed [m/s] (0.45, 0.2: a joining robot's slot
+  /// ramp, docs/dropout.md).
   /// Throws ConfigurationError.
   PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh);
 
 private:
   void onTimer(const ros::TimerEvent& event);
   void onCommand(const FormationCommand::ConstPtr& msg);
+  /// The supervisor's new design (docs/dropout.md): the next broadcast carries its functions and version.
+  void onDesign(const DesignUpdate::ConstPtr& msg);
   /// A pose from a topic source: kept unless it is older than the last one of the same robot (out of order).
   void onTopicPose(int robot, const std_msgs::Header& header, const geometry_msgs::Pose& pose);
   void onControllerState(int robot, const ObserverState::ConstPtr& msg);
@@ -47,7 +52,9 @@ private:
   /// rviz: desired slots, footprints, trails and the path line on /platoon/markers (throttled, wall clock).
   void publishMarkers(const std::vector<Pose2D>& poses, const PlatoonState& broadcast);
 
-  Design design_;
+  Design design_;                  ///< the design in force (the launch design, or the supervisor's latest)
+  std::vector<std::string> team_;  ///< every robot (the launch design's): poses and heartbeats are kept per team robot
+  std::vector<int> team_index_;    ///< per robot of design_, its index in team_
   std::string pose_source_, map_frame_, base_frame_suffix_;
   double timeout_ = 0.3, controller_timeout_ = 1.0;
   bool monitor_controllers_ = true;
@@ -65,7 +72,7 @@ private:
   std::vector<ros::Subscriber> subscribers_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::Subscriber command_sub_;
+  ros::Subscriber command_sub_, design_sub_;
   ros::Publisher state_pub_, diagnostics_pub_, marker_pub_;
   ros::WallTime last_markers_;
   ros::Time last_trail_sample_;
