@@ -29,6 +29,10 @@
   <arg name="link_outages" default="[]" doc="[[start, duration], ...] s from the first broadcast"/>
   <arg name="command_link" default="false" doc="centralized: the baseline publishes ROBOT/(safety_demand or cmd_vel)_sent
        for a link node per robot"/>
+  <arg name="supervisor" default="false" doc="the drop-out supervisor (docs/dropout.md): a lost robot is designed
+       out and the others re-form"/>
+  <arg name="loss_timeout" default="1.0" doc="[s] supervisor: pose or heartbeat age at which a robot is lost"/>
+  <arg name="rejoin_after" default="2.0" doc="[s] supervisor: a lost robot rejoins after being seen this long"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/formation_hw_$(arg scenario).bag"/>
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
@@ -40,6 +44,18 @@
   <param unless="$(eval design == '')" name="/formation/design_yaml" textfile="$(arg design)"/>
   <rosparam command="load" file="$(arg spec)" ns="/formation/spec"/>
 
+  <!-- The supervisor sees a robot's poses where the broadcaster does; with tf (made from each driver's odometry or a
+       localiser) it watches the drivers' odometry topics. -->
+  <node if="$(arg supervisor)" pkg="formation_supervisor" type="formation_supervisor" name="formation_supervisor"
+        output="screen" required="true">
+    <param name="spec_file" value="$(arg spec)"/>
+    <param name="loss_timeout" value="$(arg loss_timeout)"/>
+    <param name="heartbeat_timeout" value="$(arg loss_timeout)"/>
+    <param name="rejoin_after" value="$(arg rejoin_after)"/>
+    <param name="pose_source" value="$(eval 'odometry_topic' if pose_source == 'tf' else pose_source)"/>
+    <param name="pose_topic_pattern" value="$(arg pose_topic_pattern)"/>
+    <param name="odometry_topic_pattern" value="$(eval '{robot}/odom' if pose_source == 'tf' else odometry_topic_pattern)"/>
+  </node>
   <node pkg="formation_control" type="platoon_broadcaster" name="platoon_broadcaster" output="screen" required="true">
     <param name="rate" value="$(arg rate)"/>
     <param name="timeout" value="$(arg timeout)"/>

@@ -79,6 +79,9 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_design_switch PRIVATE SCENARIO_DIR="${FORMATION_SUPERVISOR_SCENARIO_DIR}")
   target_compile_options(test_design_switch PRIVATE ${FS_WARNINGS})
 
+  # The driver's connection state reaches the supervisor (the real driver and emulator over TCP).
+  add_rostest(test/rostest/supervisor_link.test DEPENDENCIES ${PROJECT_NAME}_node)
+
   # Drop-out system tests (test/formation_dropout.test at the workspace root, cases in test/dropout_cases.yaml):
   # the formation in amigobot_sim with the supervisor; dropout_checker fails, revives, kills and removes robots.
   set(FS_SYSTEM_TEST_DIR "${PROJECT_SOURCE_DIR}/../../test")

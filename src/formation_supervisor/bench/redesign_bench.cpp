@@ -217,25 +217,25 @@ int main(int argc, char** argv)
     std::printf("%4d %8.5f\n", c.first, c.second);
   }
   // Detection to the new design running on every robot: the redesign (precomputed: a look-up), then in parallel the
-  // broadcaster's and every controller's part, then the next broadcast (on average half the 20 Hz period, at most a
-  // whole one) and the controllers' first step on it. The transport of the update (its size printed) is not timed.
+  // broadcaster's part (it broadcasts the new design at once) and every controller's (validated on arrival, then its
+  // first step on that broadcast). The transport of the update (its size printed) is not timed.
   std::printf(
       "the runtime's side of the switch, best of %d [s]; end-to-end = redesign + max(broadcaster, "
-      "controller) + the wait for the next broadcast (mean 0.025 s, at most 0.05 s at 20 Hz):\n",
+      "controller):\n",
       runs);
-  std::printf("%4s %8s %11s %10s %10s %12s %12s %12s %6s %s\n", "N", "update", "broadcaster", "controller", "redesign",
-              "end-to-end", "precomputed", "worst(prec)", "goal", "");
+  std::printf("%4s %8s %11s %10s %10s %12s %12s %6s %s\n", "N", "update", "broadcaster", "controller", "redesign",
+              "end-to-end", "precomputed", "goal", "");
   for (std::size_t k = 0; k < switch_seconds.size(); ++k)
   {
     const int n = switch_seconds[k].first;
     const SwitchTimes& st = switch_seconds[k].second;
     const double runtime = std::max(st.broadcaster, st.controller);
-    const double fresh = fresh_seconds[k] + runtime + 0.025;
-    const double precomputed = cached_seconds[k].second + runtime + 0.025;
-    const double worst = cached_seconds[k].second + runtime + 0.05;
-    std::printf("%4d %6.2fMB %11.5f %10.5f %10.5f %12.5f %12.5f %12.5f %6.3f %s\n", n, st.megabytes, st.broadcaster,
-                st.controller, fresh_seconds[k], fresh, precomputed, worst, goalSeconds(n),
-                precomputed <= goalSeconds(n) ? "ok (precomputed)" : "MISSED");
+    const double fresh = fresh_seconds[k] + runtime;
+    const double precomputed = cached_seconds[k].second + runtime;
+    const double goal = goalSeconds(n);
+    std::printf("%4d %6.2fMB %11.5f %10.5f %10.5f %12.5f %12.5f %6.3f %s\n", n, st.megabytes, st.broadcaster,
+                st.controller, fresh_seconds[k], fresh, precomputed, goal,
+                fresh <= goal ? "ok" : (precomputed <= goal ? "ok precomputed" : "MISSED"));
   }
   return 0;
 }

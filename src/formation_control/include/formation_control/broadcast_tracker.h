@@ -86,7 +86,9 @@ public:
       SAME,      ///< the broadcast carries the design the controller runs
       SWITCH,    ///< switch to `design` (version `version`) now, at this broadcast
       LEFT_OUT,  ///< the broadcast's design has no place for this robot: stop it (keep the heartbeat)
-      WAITING    ///< the broadcast carries a design not (yet) offered here: hold the robot
+      /// the broadcast carries a design not (yet) offered here (its update is on the way): treat the broadcast as
+      /// lost; the controller's timeout stops the robot if the design does not come
+      WAITING
     };
     Kind kind = Kind::SAME;
     uint32_t version = 0;

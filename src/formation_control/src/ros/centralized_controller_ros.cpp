@@ -105,7 +105,8 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   const DesignSwitch::Step next = design_switch_.onBroadcast(msg->design_version);
   if (next.kind == DesignSwitch::Step::Kind::WAITING)
   {
-    stop(next.reason);
+    // Like a lost broadcast: its update arrives within milliseconds, or the watchdog stops the robots.
+    ROS_INFO_STREAM_THROTTLE(1.0, "centralized_controller: " << next.reason);
     return;
   }
   if (next.kind == DesignSwitch::Step::Kind::SWITCH)

@@ -140,7 +140,14 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 {
   const ros::Time now = ros::Time::now();
   const DesignSwitch::Step next = design_switch_.onBroadcast(msg->design_version);
-  if (next.kind == DesignSwitch::Step::Kind::WAITING || next.kind == DesignSwitch::Step::Kind::LEFT_OUT)
+  if (next.kind == DesignSwitch::Step::Kind::WAITING)
+  {
+    // Like a lost broadcast: the update overtaken by this broadcast arrives within milliseconds; if it does not, the
+    // watchdog stops the robot at the timeout.
+    ROS_INFO_STREAM_THROTTLE(1.0, "observer_controller " << robot_ << ": " << next.reason);
+    return;
+  }
+  if (next.kind == DesignSwitch::Step::Kind::LEFT_OUT)
   {
     if (running_ || status_ != next.reason)
     {

@@ -230,7 +230,16 @@ bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* 
 
 void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
 {
+  broadcast();
+}
+
+void PlatoonBroadcaster::broadcast()
+{
   const ros::Time now = ros::Time::now();
+  if (now <= last_broadcast_stamp_)
+  {
+    return;  // one broadcast per instant (an immediate one after a new design, then the timer's)
+  }
   std::vector<Pose2D> poses;
   std::string why;
   if (!gatherPoses(now, &poses, &why))
@@ -274,6 +283,7 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
     }
   }
   state_pub_.publish(msg);
+  last_broadcast_stamp_ = now;
   publishMarkers(poses, *msg);
   if (msg->halt)
   {

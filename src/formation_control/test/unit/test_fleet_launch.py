@@ -182,9 +182,12 @@ class FleetCommand(unittest.TestCase):
         done = self.run_command(fleet_of(), "mode:=distributed")
         self.assertEqual(done.returncode, 2)
         self.assertIn("mode:=distributed", done.stderr)
+        done = self.run_command(fleet_of(), "supervisor:=maybe")
+        self.assertEqual(done.returncode, 2)
+        self.assertIn("supervisor:=maybe: must be true or false", done.stderr)
 
     def test_roslaunch_loads_the_launch_file(self):
-        done = self.run_command(fleet_of(), "--print", "record:=true")
+        done = self.run_command(fleet_of(), "--print", "record:=true", "supervisor:=true")
         self.assertEqual(done.returncode, 0, done.stderr)
         import roslaunch.config
         import roslaunch.xmlloader
@@ -209,6 +212,10 @@ class FleetCommand(unittest.TestCase):
         self.assertEqual(config.params["/robot4/amigobot_driver/port"].value, "tcp:10.0.0.54")
         self.assertEqual(config.params["/robot3/amigobot_driver/publish_map_transform"].value, False)
         self.assertIn("# Formation design", config.params["/formation/design_yaml"].value)
+        # The supervisor on the central machine, watching the drivers' odometry (the poses come from tf).
+        self.assertEqual(machines["/formation_supervisor"], "local")
+        self.assertEqual(config.params["/formation_supervisor/pose_source"].value, "odometry_topic")
+        self.assertEqual(config.params["/formation_supervisor/odometry_topic_pattern"].value, "{robot}/odom")
 
 
 class FleetLaunch(FleetChecks, FleetCommand):

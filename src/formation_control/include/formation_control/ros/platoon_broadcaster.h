@@ -40,6 +40,9 @@ public:
 
 private:
   void onTimer(const ros::TimerEvent& event);
+  /// One broadcast from the current poses (or, when a pose is missing or stale, none and a diagnostic).
+  void broadcast();
+  ros::Time last_broadcast_stamp_;
   void onCommand(const FormationCommand::ConstPtr& msg);
   /// The supervisor's new design (docs/dropout.md): the next broadcast carries its functions and version.
   void onDesign(const DesignUpdate::ConstPtr& msg);
