@@ -69,6 +69,11 @@ class DropoutRun:
             t = self.truth[robot][:, 0]
             for k in np.nonzero(np.diff(t) > FAILURE_GAP)[0]:
                 self.failures.append({"robot": robot, "failed": float(t[k]), "revived": float(t[k + 1])})
+        # Schedule events (a shape or heading change starts its own settling, as in the system tests).
+        self.events = []
+        for a, b in zip(broadcasts, broadcasts[1:]):
+            if b.event_id != a.event_id and b.event_stamp.to_sec() <= self.t_end:
+                self.events.append((b.event_stamp.to_sec(), "schedule event %d (%s)" % (b.event_id, b.shape)))
         # The formation error of the robots in the design in force, at every broadcast.
         self.t, self.error, self.active = [], [], []
         for m in broadcasts:
@@ -124,10 +129,10 @@ class DropoutRun:
         return best
 
     def windows(self, settle_time):
-        """After each failure and revival: the time until the error of the active robots stays below the
-        tolerance, and the largest error settle_time after it (until the next one)."""
+        """After each failure, revival and schedule event: the time until the error of the active robots stays
+        below the tolerance, and the largest error settle_time after it (until the next one)."""
         marks = sorted([(f["failed"], "%s fails" % f["robot"]) for f in self.failures] +
-                       [(f["revived"], "%s revived" % f["robot"]) for f in self.failures])
+                       [(f["revived"], "%s revived" % f["robot"]) for f in self.failures] + self.events)
         out = []
         for k, (start, what) in enumerate(marks):
             end = marks[k + 1][0] if k + 1 < len(marks) else self.t_end
@@ -199,6 +204,9 @@ def fig_error(run, path, tolerance):
         top = ax.get_xaxis_transform()  # x in data, y in axes fraction
         ax.text(f["failed"], 0.98, " %s fails" % f["robot"], va="top", ha="right", fontsize=9, transform=top)
         ax.text(f["revived"], 0.98, " revived", va="top", ha="right", fontsize=9, color="tab:green", transform=top)
+    for t_event, what in run.events:
+        ax.axvline(t_event, color="tab:orange", ls="--", lw=1)
+        ax.text(t_event, 0.9, " " + what, fontsize=8, color="tab:orange", transform=ax.get_xaxis_transform())
     for u in run.latency:
         ax.axvline(u["detected"], color="tab:gray", ls=":", lw=1)
         ax.text(u["detected"], 0.03, " design v%d" % u["version"], fontsize=8, color="tab:gray",
