@@ -52,3 +52,8 @@ by_hand:             # turn5: robot5 removed through ~remove_robot at 30 s, adde
   actions:
     - {t: 30, action: remove, robot: robot5, settle: 15, expect: [robot1, robot2, robot3, robot4]}
     - {t: 50, action: add, robot: robot5, expect: [robot1, robot2, robot3, robot4, robot5]}
+column_blocked:      # room_track3: robot2, the middle of the column, stalls at 20 s in robot3's lane: robot3's safety
+  duration: 70       # layer takes it round (judged until the wedge at 70 s; the next lap passes the obstacle again)
+  expected_designs: 1
+  actions:
+    - {t: 20, action: fail, robot: robot2, mode: stall, settle: 30, expect: [robot1, robot3]}
