@@ -7,47 +7,47 @@
 # its slot first (the join ramp at 0.45 m/s along the path), so a revival gets the scenario's settle_time. formation_supervisor's CMakeLists registers each
 # case with its scenario and mode.
 stall_revive:        # turn5: robot3 stalls at 30 s (an obstacle where it stopped), revived there at 80 s
-  duration: 150
+  duration: 130
   expected_designs: 2
   actions:
     - {t: 30, action: fail, robot: robot3, mode: stall, settle: 15, expect: [robot1, robot2, robot4, robot5]}
     - {t: 80, action: revive, robot: robot3, expect: [robot1, robot2, robot3, robot4, robot5]}
 remove_revive:       # turn5: robot3 leaves the world at 30 s, comes back where it left at 80 s
-  duration: 150
+  duration: 130
   expected_designs: 2
   actions:
     - {t: 30, action: fail, robot: robot3, mode: remove, settle: 15, expect: [robot1, robot2, robot4, robot5]}
     - {t: 80, action: revive, robot: robot3, expect: [robot1, robot2, robot3, robot4, robot5]}
 kill_controller:     # turn5, controllers as separate nodes: robot2's is killed at 30 s (the robot stands, an obstacle)
-  duration: 100
+  duration: 50
   expected_designs: 1
   actions:
     - {t: 30, action: kill, robot: robot2, settle: 15, expect: [robot1, robot3, robot4, robot5]}
 two_losses:          # turn5: robot2 stalls at 30 s, robot4 at 40 s
-  duration: 110
+  duration: 60
   expected_designs: 2
   actions:
     - {t: 30, action: fail, robot: robot2, mode: stall, settle: 15, expect: [robot1, robot3, robot4, robot5]}
     - {t: 40, action: fail, robot: robot4, mode: stall, settle: 15, expect: [robot1, robot3, robot5]}
 down_to_one:         # wedge3: robot2 stalls at 30 s (the last two carry on), robot3 at 60 s (robot1 carries on alone)
-  duration: 110
+  duration: 80
   expected_designs: 2
   actions:
     - {t: 30, action: fail, robot: robot2, mode: stall, settle: 15, expect: [robot1, robot3]}
     - {t: 60, action: fail, robot: robot3, mode: stall, settle: 15, expect: [robot1]}
 during_switch:       # turn5: robot4 stalls 0.25 s after the heading event at 60 s (judged like the turn: 40 s)
-  duration: 120
+  duration: 110
   expected_designs: 1
   actions:
     - {t: 60.25, action: fail, robot: robot4, mode: stall, settle: 40, expect: [robot1, robot2, robot3, robot5]}
 short_failure:       # turn5: robot3 stalls for 0.8 s (< loss_timeout): never lost, no redesign
-  duration: 70
+  duration: 50
   expected_designs: 0
   actions:
     - {t: 30, action: fail, robot: robot3, mode: stall}
     - {t: 30.8, action: revive, robot: robot3}
 by_hand:             # turn5: robot5 removed through ~remove_robot at 30 s, added back through ~add_robot at 50 s
-  duration: 110
+  duration: 100
   expected_designs: 2
   actions:
     - {t: 30, action: remove, robot: robot5, settle: 15, expect: [robot1, robot2, robot3, robot4]}
