@@ -79,13 +79,15 @@
        all in the nodelet manager, count once on the broadcast; each one's own odom tells that it is there.
        With safety:=true each robot's safety layer (same manager) publishes cmd_vel (the simulator and the
        listeners subscribe to it, as to the controller's without the layer) and safety_applied (its controller
-       subscribes), and subscribes to its sonar and, last, to safety_demand (the controller publishes it). -->
+       subscribes), and subscribes to its sonar and, last, to safety_demand (the controller publishes it). The
+       supervisor (supervisor:=true) subscribes to every robot's ground_truth and observer_state: counted too, so that
+       it hears every robot from t = 0 (a robot it never hears of is lost after loss_timeout). -->
   <arg name="decentralized" value="$(eval mode == 'decentralized')"/>
   <arg name="relayed" value="$(eval broadcast_topic != '/platoon/state')"/>
-  <arg name="wait_ground_truth" value="$(eval int(pose_source == 'ground_truth') + int(listeners))"/>
+  <arg name="wait_ground_truth" value="$(eval int(pose_source == 'ground_truth') + int(listeners) + int(supervisor))"/>
   <arg name="wait_odom" value="$(eval int(mode == 'decentralized'))"/>
   <arg name="wait_cmd_vel" value="$(eval 1 + int(listeners))"/>
-  <arg name="wait_observer_state" value="$(eval 1 + int(listeners))"/>
+  <arg name="wait_observer_state" value="$(eval 1 + int(listeners) + int(supervisor))"/>
   <arg name="wait_state_per_robot" value="0"/>
   <arg name="wait_state_fixed" value="$(eval 1 + (0 if broadcast_topic != '/platoon/state' else int(listeners)))"/>
   <arg name="wait_relayed" value="$(eval int(listeners) if broadcast_topic != '/platoon/state' else 0)"/>

@@ -57,3 +57,13 @@ column_blocked:      # room_track3: robot2, the middle of the column, stalls at 
   expected_designs: 1
   actions:
     - {t: 20, action: fail, robot: robot2, mode: stall, settle: 30, expect: [robot1, robot3]}
+shape_switch:        # switch3: robot3 stalls 0.25 s after the column -> circle switch at 40 s (judged like the switch)
+  duration: 80
+  expected_designs: 1
+  actions:
+    - {t: 40.25, action: fail, robot: robot3, mode: stall, settle: 25, expect: [robot1, robot2]}
+close_ranks:         # turn5 with on_loss close_ranks: robot3 (the centre) stalls; robot4 and robot5 close the gap
+  duration: 60
+  expected_designs: 1
+  actions:
+    - {t: 30, action: fail, robot: robot3, mode: stall, settle: 25, expect: [robot1, robot2, robot4, robot5]}

@@ -102,6 +102,10 @@ if(CATKIN_ENABLE_TESTING)
                 DEPENDENCIES dropout_checker)
     add_rostest(${FS_SYSTEM_TEST_DIR}/formation_dropout.test ARGS case:=down_to_one scenario:=wedge3
                 DEPENDENCIES dropout_checker)
+    add_rostest(${FS_SYSTEM_TEST_DIR}/formation_dropout.test ARGS case:=shape_switch scenario:=switch3
+                DEPENDENCIES dropout_checker)
+    add_rostest(${FS_SYSTEM_TEST_DIR}/formation_dropout.test ARGS case:=close_ranks on_loss:=close_ranks
+                DEPENDENCIES dropout_checker)
     # A robot stalled in another's lane (room_track3's column): the sonar safety layer takes the follower round it.
     add_rostest(${FS_SYSTEM_TEST_DIR}/formation_dropout.test ARGS case:=column_blocked scenario:=room_track3
                 rate_factor:=5 DEPENDENCIES dropout_checker)
