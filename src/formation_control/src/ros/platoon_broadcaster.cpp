@@ -435,6 +435,20 @@ void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses, const 
   path.color.r = 1.0;
   path.color.g = 0.5;
   array.markers.push_back(path);
+  // A robot left out of the design in force (the supervisor's): its slot and body markers go (its trail stays).
+  for (int t = 0; t < static_cast<int>(team_.size()); ++t)
+  {
+    if (std::find(team_index_.begin(), team_index_.end(), t) != team_index_.end())
+    {
+      continue;
+    }
+    for (const char* ns : {"slots", "footprints", "headings", "names"})
+    {
+      visualization_msgs::Marker gone = base(ns, t, visualization_msgs::Marker::CYLINDER);
+      gone.action = visualization_msgs::Marker::DELETE;
+      array.markers.push_back(gone);
+    }
+  }
   marker_pub_.publish(array);
 }
 
