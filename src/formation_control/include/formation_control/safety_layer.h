@@ -14,6 +14,7 @@
 #include <array>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace formation_control
 {
@@ -42,6 +43,7 @@ enum SafetyReason : unsigned
   SAFETY_STALE_REAR = 1u << 4,       ///< a rear sonar is stale: no reverse motion
   SAFETY_INVALID_DEMAND = 1u << 5,   ///< the demand was not finite: stop
   SAFETY_SPEED_LIMIT = 1u << 6,      ///< the demand exceeded the speed limits
+  SAFETY_YIELD = 1u << 7,            ///< held ahead too long: turning right to give way (SafetyLayer::step)
 };
 
 /// "obstacle ahead, stale rear sonar" ("" for none).
@@ -54,15 +56,31 @@ struct SafetyConfig
   double margin = 0.1;              ///< [m] from the robot's surface to the echo when it has stopped
   double latency = 0.1;             ///< [s] from an echo to the robot braking: control period plus actuation
   double robot_radius = formation_design::AMIGOBOT_RADIUS;  ///< [m]
-  double corridor_margin = 0.05;  ///< [m] beyond the radius at each side: the swept path counted as ahead
-  double side_distance = 0.3;     ///< [m] surface clearance at a side below which the robot slows and turns away
-  double side_slowdown = 0.6;     ///< fraction of the forward speed taken off at zero side clearance
-  double side_turn_rate = 0.6;    ///< [rad/s] turn away at zero side clearance
+  /// [m] beyond the radius at each side: the swept path counted as ahead. The path follows the arc the command
+  /// drives (curvature omega / v): a robot moving past a neighbour or along a wall is not slowed by it, one
+  /// turning into it is.
+  double corridor_margin = 0.05;
+  /// Echoes outside the swept path but closer than side_distance [m] to the robot's surface may slow it (by
+  /// side_slowdown of its speed at zero clearance) and turn it away (up to side_turn_rate [rad/s]). Off by
+  /// default: the swept arc already guards a turn towards them, and slowing a robot that passes beside another
+  /// held both abreast (cross3), while a steady push away offsets a formation's lane next to a wall.
+  double side_distance = 0.3;
+  double side_slowdown = 0.0;
+  double side_turn_rate = 0.0;
   /// Keep right: with an echo ahead closer than ahead_turn_distance [m] while the demand drives forward, the robot
   /// turns clockwise at up to ahead_turn_rate [rad/s] (also when held still), so that two robots that block each
   /// other both give way to their right and pass; 0 disables it.
   double ahead_turn_distance = 0.3;
   double ahead_turn_rate = 0.0;
+  /// Give way: a robot held ahead (forward speed limited below yield_speed [m/s] and half the demand)
+  /// for yield_after [s] turns right at yield_turn_rate [rad/s], instead of the demanded turn, for yield_duration
+  /// [s], moving as fast as that arc allows. Two or three robots that block each other (each one's demand points
+  /// at the next, none moves) then all turn the same way and part; the formation's feedback brings them back,
+  /// now one behind the other. yield_after = 0 disables it. Only SafetyLayer::step, which keeps the time, applies it.
+  double yield_after = 1.5;
+  double yield_duration = 2.0;
+  double yield_turn_rate = 0.6;
+  double yield_speed = 0.05;
   double sonar_timeout = 0.5;                  ///< [s] a sonar older than this is stale
   double beam_width = 30.0 * M_PI / 180.0;     ///< [rad] full cone of each transducer
   double rear_heading = 100.0 * M_PI / 180.0;  ///< [rad] transducers with |heading| above this guard reversing
@@ -98,13 +116,39 @@ public:
   /// taken off. Never throws; non-finite inputs give a safe state.
   SafetyOutput filter(const VelocityCommand& demand, const SonarReadings& readings, double current_speed) const;
 
+  /// filter() with the give-way rule, for a command `dt` [s] after the previous one (the time the robot has been
+  /// held ahead accumulates over the calls; a gap longer than a second resets it).
+  SafetyOutput step(const VelocityCommand& demand, const SonarReadings& readings, double current_speed, double dt);
+
   /// v such that v * latency + v^2 / (2 deceleration) <= distance - margin (0 when there is no room).
   double stoppingSpeed(double distance) const;
 
   const SafetyConfig& config() const { return config_; }
 
 private:
+  /// One direction sampled in a forward transducer's cone: where the echo is (robot frame) and how to count it.
+  struct EchoSample
+  {
+    double x = 0.0, y = 0.0;  ///< [m] the echo's point
+    double offset = 0.0;      ///< [m] travel since the reading (own, and the obstacle's when it approaches)
+    double share = 1.0;       ///< fraction of the gap this robot may use (0.5 for an approaching obstacle)
+    bool approaching = false;
+  };
+  /// What the path swept along one arc leaves: the free travel to the nearest echo on it, and the pressure (0..1)
+  /// of the echoes close beside it at each side.
+  struct PathClearance
+  {
+    double ahead = std::numeric_limits<double>::infinity();  ///< [m]
+    bool approaching = false;                                 ///< the nearest is a moving obstacle
+    double press_left = 0.0, press_right = 0.0;
+  };
+  /// Curvature [1/m] of the arc a command (v, w) sweeps forward (0 without forward motion).
+  static double sweptCurvature(double linear, double angular);
+  PathClearance clearanceOnArc(const std::vector<EchoSample>& samples, double curvature) const;
+
   SafetyConfig config_;
+  double held_for_ = 0.0;     ///< [s] the robot has been held ahead without a break
+  double yield_left_ = 0.0;   ///< [s] of the current give-way turn still to go
 };
 
 }  // namespace formation_control

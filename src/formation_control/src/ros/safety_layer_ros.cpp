@@ -50,6 +50,10 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   config.side_turn_rate = params.number("side_turn_rate", config.side_turn_rate);
   config.ahead_turn_distance = params.number("ahead_turn_distance", config.ahead_turn_distance);
   config.ahead_turn_rate = params.number("ahead_turn_rate", config.ahead_turn_rate);
+  config.yield_after = params.number("yield_after", config.yield_after);
+  config.yield_duration = params.number("yield_duration", config.yield_duration);
+  config.yield_turn_rate = params.number("yield_turn_rate", config.yield_turn_rate);
+  config.yield_speed = params.number("yield_speed", config.yield_speed);
   config.sonar_timeout = params.positiveNumber("sonar_timeout", config.sonar_timeout);
   config.beam_width = params.positiveNumber("beam_width_deg", 30.0) * M_PI / 180.0;
   config.approach_threshold = params.number("approach_threshold", config.approach_threshold);
@@ -122,7 +126,8 @@ void SafetyLayerRos::onDemand(const geometry_msgs::Twist::ConstPtr& msg)
   {
     readings[k].age = stamps_[k] < 0.0 ? std::numeric_limits<double>::infinity() : std::max(0.0, now - stamps_[k]);
   }
-  const SafetyOutput out = layer_->filter({msg->linear.x, msg->angular.z}, readings, last_applied_.linear);
+  const double since_last = last_demand_time_ >= 0.0 ? now - last_demand_time_ : 0.0;
+  const SafetyOutput out = layer_->step({msg->linear.x, msg->angular.z}, readings, last_applied_.linear, since_last);
   // Time in effect of the previous command: counted as intervention time when it was an intervention.
   if (last_demand_time_ >= 0.0 && last_.intervened())
   {

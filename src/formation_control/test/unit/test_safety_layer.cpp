@@ -192,9 +192,12 @@ TEST(SafetyLayer, AKinematicRobotAtTopSpeedStopsShortOfAWall)
   EXPECT_GE(reverse, 0.05);
 }
 
-TEST(SafetyLayer, SlowsAndTurnsAwayFromAnEchoCloseAtASide)
+TEST(SafetyLayer, SlowsAndTurnsAwayFromAnEchoCloseAtASideWhenAskedTo)
 {
-  const SafetyLayer layer(config());
+  SafetyConfig c = config();
+  c.side_slowdown = 0.6;
+  c.side_turn_rate = 0.6;
+  const SafetyLayer layer(c);
   SonarReadings left = noEchoes();
   left[0].range = 0.1;  // the left transducer: something 0.1 m from its face
   const SafetyOutput out = layer.filter({0.4, 0.0}, left, 0.4);
@@ -206,6 +209,103 @@ TEST(SafetyLayer, SlowsAndTurnsAwayFromAnEchoCloseAtASide)
   EXPECT_GT(layer.filter({0.4, 0.0}, right, 0.4).command.angular, 0.0);
   // Turning in place is not touched.
   EXPECT_FALSE(layer.filter({0.0, 0.5}, left, 0.0).intervened());
+}
+
+// A neighbour abreast 0.15 m from the left transducer's face (about 0.08 m from the robot's surface): driving
+// straight past it, or turning away, sweeps nothing of it; turning towards it at a radius of 0.5 m sweeps it.
+TEST(SafetyLayer, SlowsOnlyForASideEchoThatTheDemandedArcSweeps)
+{
+  const SafetyLayer layer(config());
+  SonarReadings left = noEchoes();
+  left[0].range = 0.15;
+  const SafetyOutput straight = layer.filter({0.4, 0.0}, left, 0.4);
+  EXPECT_FALSE(straight.intervened()) << straight.text;
+  EXPECT_FALSE(layer.filter({0.4, -0.8}, left, 0.4).intervened());
+  const SafetyOutput towards = layer.filter({0.4, 0.8}, left, 0.4);
+  EXPECT_TRUE(towards.reasons & SAFETY_OBSTACLE_AHEAD) << towards.text;
+  EXPECT_LT(towards.command.linear, 0.2) << towards.text;
+  EXPECT_DOUBLE_EQ(towards.command.angular, 0.8);  // turning is never limited: it sweeps nothing
+  // What the layer applies passes unchanged: its own arc stops in time.
+  EXPECT_FALSE(layer.filter(towards.command, left, towards.command.linear).intervened());
+}
+
+// A wall 1.0 m ahead limits a robot driving at it; a hard turn away (radius 0.5 m) never reaches it (its centre
+// stays within 0.5 m of the start along the wall's normal, its surface within 0.73 m).
+TEST(SafetyLayer, AWallAheadDoesNotLimitAHardTurnAwayFromIt)
+{
+  const SafetyLayer layer(config());
+  const SonarReadings ahead = wall(1.0);
+  EXPECT_LT(layer.filter({1.0, 0.0}, ahead, 1.0).command.linear, 1.0);
+  const SafetyOutput turning = layer.filter({0.5, -1.0}, ahead, 0.5);
+  EXPECT_FALSE(turning.intervened()) << turning.text;
+}
+
+// An echo 0.6 m from the front-right transducer (-15 deg) while the robot turns left at 0.45 rad/s, as on the outer
+// lane of a corner with the wall ahead to the right: at the demanded 0.6 m/s the arc (radius 1.33 m) still grazes
+// it, slower the same turn rate bends the arc away. The layer keeps the fastest speed whose own arc can stop in
+// time (more than a straight approach allows), and that command then passes unchanged.
+TEST(SafetyLayer, KeepsTheSpeedWhoseOwnArcStopsInTime)
+{
+  const SafetyLayer layer(config());
+  SonarReadings right_ahead = noEchoes();
+  right_ahead[3].range = 0.6;
+  const SafetyOutput straight = layer.filter({0.6, 0.0}, right_ahead, 0.6);
+  const SafetyOutput turning = layer.filter({0.6, 0.45}, right_ahead, 0.6);
+  std::cout << "echo 0.6 m ahead-right: straight " << straight.command.linear << " m/s, turning left at 0.45 rad/s "
+            << turning.command.linear << " m/s (" << turning.text << ")" << std::endl;
+  EXPECT_TRUE(straight.reasons & SAFETY_OBSTACLE_AHEAD) << straight.text;
+  EXPECT_TRUE(turning.reasons & SAFETY_OBSTACLE_AHEAD) << turning.text;
+  EXPECT_LT(turning.command.linear, 0.6);
+  EXPECT_GT(turning.command.linear, straight.command.linear + 0.05);
+  EXPECT_DOUBLE_EQ(turning.command.angular, 0.45);
+  const SafetyOutput again = layer.filter(turning.command, right_ahead, turning.command.linear);
+  EXPECT_FALSE(again.intervened()) << again.text;
+}
+
+// Held by a wall 0.3 m ahead while the demand drives straight at it: after yield_after the robot turns right
+// (whatever turn was demanded) for yield_duration, as fast forward as that arc allows, then obeys the demand again.
+TEST(SafetyLayer, AHeldRobotGivesWayByTurningRight)
+{
+  SafetyLayer layer(config());
+  const SafetyConfig& c = layer.config();
+  const SonarReadings ahead = wall(0.3);
+  const double dt = 0.05;
+  double t = dt;
+  SafetyOutput out;
+  for (; t < c.yield_after - 0.5 * dt; t += dt)  // held for t after this step
+  {
+    out = layer.step({0.3, 0.1}, ahead, 0.0, dt);
+    ASSERT_FALSE(out.reasons & SAFETY_YIELD) << "t = " << t;
+    ASSERT_LT(out.command.linear, c.yield_speed);
+    ASSERT_DOUBLE_EQ(out.command.angular, 0.1);
+  }
+  int yielding = 0;
+  for (; t < c.yield_after + c.yield_duration + 0.5; t += dt)
+  {
+    out = layer.step({0.3, 0.1}, ahead, 0.0, dt);
+    if (out.reasons & SAFETY_YIELD)
+    {
+      ++yielding;
+      EXPECT_DOUBLE_EQ(out.command.angular, -c.yield_turn_rate) << out.text;
+      EXPECT_NE(out.text.find("giving way"), std::string::npos) << out.text;
+    }
+  }
+  EXPECT_NEAR(yielding * dt, c.yield_duration, 1.5 * dt);
+  // Free again: the demand passes; a gap in the commands (more than 1 s) forgets the time held.
+  EXPECT_FALSE(layer.step({0.3, 0.1}, noEchoes(), 0.3, dt).intervened());
+  for (int i = 0; i < 20; ++i)
+  {
+    layer.step({0.3, 0.1}, ahead, 0.0, dt);
+  }
+  EXPECT_FALSE(layer.step({0.3, 0.1}, ahead, 0.0, 5.0).reasons & SAFETY_YIELD);
+  // Off with yield_after = 0.
+  SafetyConfig off = config();
+  off.yield_after = 0.0;
+  SafetyLayer never(off);
+  for (int i = 0; i < 200; ++i)
+  {
+    ASSERT_FALSE(never.step({0.3, 0.1}, ahead, 0.0, dt).reasons & SAFETY_YIELD);
+  }
 }
 
 TEST(SafetyLayer, NeverReversesIntoWhatTheRearSonarsSee)
