@@ -193,22 +193,20 @@ if(CATKIN_ENABLE_TESTING)
         if(spec STREQUAL "room_track3" AND mode STREQUAL "decentralized")
           set(fc_observer_args max_observer_error:=0.02)
         endif()
-        # The room track's corners leave the least margin (0.02-0.045 of 0.05): at 5x real time a stall of the
-        # loaded machine costs half the sim time it costs at 10x (one such stall failed a CI run).
-        if(spec STREQUAL "room_track3")
+        # The room tracks' corners leave the least margin (room_track3: 0.02-0.045 of 0.05; room_track5's line
+        # crosses them with its inner robot at 0.04 m/s): at 5x real time a stall of the loaded machine costs half
+        # the sim time it costs at 10x (one such stall failed a CI run).
+        if(spec STREQUAL "room_track3" OR spec STREQUAL "room_track5")
           list(APPEND fc_observer_args rate_factor:=5)
         endif()
         add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode} ${fc_observer_args}
                     DEPENDENCIES formation_checker)
       endforeach()
     endforeach()
-    # cross3 (test/fixtures): a line whose outer robots swap sides. Without the safety layer they collide; with it
-    # they do not (min distance and collisions checked; re-forming after the swap is not yet achieved with the
-    # layer, so the formation tolerance is not asserted there).
-    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 fixture:=true mode:=decentralized
-                safety:=false expect_collision:=true DEPENDENCIES formation_checker)
-    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 fixture:=true mode:=decentralized
-                tolerance:=1000 DEPENDENCIES formation_checker)
+    # cross3 (a scenario, registered above with the layer): without the safety layer its outer robots, swapping
+    # sides, must collide, which shows that the layer is what keeps them apart.
+    add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 mode:=decentralized safety:=false
+                expect_collision:=true DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
     # Over a lossy wireless link (50 ms mean delay, 20 ms jitter, 10 % loss on /platoon/state and every cmd_vel):
