@@ -1,10 +1,11 @@
 # Three AmigoBots in a line on a straight path whose outer robots swap sides at t = 70 s: both cross the
 # centre robot's lane and each other's path. Without avoidance they collide (formation.test with safety:=false
 # expect_collision:=true shows it). With the sonar safety layer (the default) each robot, from its own sonar
-# only, slows for what lies on the arc it drives: the robot heading into another is held and falls behind, the
-# other keeps its speed, and a robot held for 1.5 s gives way by turning right, so the three part instead of
-# blocking each other; the formation's along-track feedback then brings them back into the line, now swapped
-# (about 30-35 s after the swap; docs/architecture.md, "Sonar safety layer").
+# only, slows for what lies on the arc it drives, so the three meet near the centre lane and hold each other up
+# (robot2's path runs into robot3, robot3's into robot1, and robot1, free, waits for the formation). A robot held
+# for 1.5 s gives way by turning right: robot2 first, which passes behind robot3, then robot3, which passes behind
+# robot1; the formation's feedback then brings them into the swapped line (29-36 s after the swap, measured;
+# docs/architecture.md, "Sonar safety layer").
 name: cross3
 robots: [robot1, robot2, robot3]
 nominal_speed: 0.25
@@ -20,4 +21,4 @@ scenario:
   initial_poses: [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]
   schedule: [{t: 0.0, shape: line}, {t: 70.0, shape: swapped}]
   duration: 150.0
-  settle_time: 50        # s after each event (the swap re-forms in about 30-35 s with the layer's detours)
+  settle_time: 50        # s after each event (the swap re-forms in 29-36 s with the layer's detours)

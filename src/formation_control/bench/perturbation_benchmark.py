@@ -38,7 +38,7 @@ SCENARIO_DIR = os.path.join(REPO, "scenarios")
 FIXTURE_DIR = os.path.join(REPO, "src", "formation_control", "test", "fixtures")
 WORLD_DIR = os.path.join(REPO, "src", "amigobot_sim", "config", "worlds")
 OLD_SCENARIOS = ["line2", "switch3", "turn5", "wedge3"]
-# Compared with and without the safety layer besides the scenarios with a world (test/fixtures' crossing line).
+# Compared with and without the safety layer besides the scenarios with a world (the crossing line of scenarios/).
 SAFETY_COMPARED = ["cross3"]
 ROBOT_RADIUS = 0.18  # m, formation_design::AMIGOBOT_RADIUS (the simulator's collision disc)
 MIN_DISTANCE = 0.41  # m, formation.test's min_distance (centres closer fail the test)

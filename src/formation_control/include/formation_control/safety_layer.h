@@ -1,8 +1,9 @@
 // The sonar safety layer (docs/architecture.md, "Sonar safety layer"): between a robot's controller and its
 // cmd_vel, from the robot's own 8 sonar ranges only, it limits the forward speed so that the robot can always stop
-// before the nearest echo ahead (v <= sqrt(2 a (d - margin)), with the latency's travel), slows and turns away
-// from echoes close at a side, never reverses into what the rear sonars see, and holds the directions whose
-// sonars are stale. Plain C++17, no ROS; the ROS shell is formation_control/SafetyLayer.
+// before the nearest echo on the arc it drives (v <= sqrt(2 a (d - margin)), with the latency's travel), turns a
+// robot that has been held that way for a while to the right (give way), never reverses into what the rear sonars
+// see, and holds the directions whose sonars are stale. Plain C++17, no ROS; the ROS shell is
+// formation_control/SafetyLayer.
 #ifndef FORMATION_CONTROL_SAFETY_LAYER_H
 #define FORMATION_CONTROL_SAFETY_LAYER_H
 
@@ -62,8 +63,8 @@ struct SafetyConfig
   double corridor_margin = 0.05;
   /// Echoes outside the swept path but closer than side_distance [m] to the robot's surface may slow it (by
   /// side_slowdown of its speed at zero clearance) and turn it away (up to side_turn_rate [rad/s]). Off by
-  /// default: the swept arc already guards a turn towards them, and slowing a robot that passes beside another
-  /// held both abreast (cross3), while a steady push away offsets a formation's lane next to a wall.
+  /// default: the swept arc already guards a turn towards them, while slowing a robot that only passes beside
+  /// another held cross3's robots abreast, and room_track5's line has its neighbours 0.5 m apart.
   double side_distance = 0.3;
   double side_slowdown = 0.0;
   double side_turn_rate = 0.0;
@@ -139,7 +140,7 @@ private:
   struct PathClearance
   {
     double ahead = std::numeric_limits<double>::infinity();  ///< [m]
-    bool approaching = false;                                 ///< the nearest is a moving obstacle
+    bool approaching = false;                                ///< the nearest is a moving obstacle
     double press_left = 0.0, press_right = 0.0;
   };
   /// Curvature [1/m] of the arc a command (v, w) sweeps forward (0 without forward motion).
@@ -147,8 +148,8 @@ private:
   PathClearance clearanceOnArc(const std::vector<EchoSample>& samples, double curvature) const;
 
   SafetyConfig config_;
-  double held_for_ = 0.0;     ///< [s] the robot has been held ahead without a break
-  double yield_left_ = 0.0;   ///< [s] of the current give-way turn still to go
+  double held_for_ = 0.0;    ///< [s] the robot has been held ahead without a break
+  double yield_left_ = 0.0;  ///< [s] of the current give-way turn still to go
 };
 
 }  // namespace formation_control

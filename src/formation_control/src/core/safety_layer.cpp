@@ -305,9 +305,17 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
     else
     {
       out.reasons |= SAFETY_OBSTACLE_AHEAD;
-      say(std::string(driven.approaching ? "approaching obstacle ahead, " : "obstacle ahead, ") +
-          number(driven.ahead) + " m to stop" + (driven.approaching ? " (half the gap)" : "") +
-          ": forward speed limited to " + number(out.max_forward) + " m/s");
+      if (std::isfinite(driven.ahead))
+      {
+        say(std::string(driven.approaching ? "approaching obstacle ahead, " : "obstacle ahead, ") +
+            number(driven.ahead) + " m to stop" + (driven.approaching ? " (half the gap)" : "") +
+            ": forward speed limited to " + number(out.max_forward) + " m/s");
+      }
+      else
+      {
+        say("obstacle ahead on the demanded arc: forward speed limited to " + number(out.max_forward) +
+            " m/s, whose tighter arc is clear");
+      }
     }
     v = out.max_forward;
   }
