@@ -41,7 +41,13 @@ SweptCoordinates sweptCoordinates(double x, double y, double curvature)
 {
   if (curvature == 0.0)
   {
-    return {x > 0.0 ? x : INF, y};
+    SweptCoordinates straight;  // along stays Inf behind the robot
+    if (x > 0.0)
+    {
+      straight.along = x;
+    }
+    straight.lateral = y;
+    return straight;
   }
   // Mirror a right turn into a left one; the centre of the turn is then at (0, radius).
   const double side = curvature > 0.0 ? 1.0 : -1.0;
@@ -178,7 +184,7 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
   bool stale_front = false, stale_rear = false;
   double behind = INF;
   std::vector<EchoSample> front;
-  front.reserve(AMIGOBOT_SONAR_COUNT * BEAM_SAMPLES);
+  front.reserve(static_cast<std::size_t>(AMIGOBOT_SONAR_COUNT) * BEAM_SAMPLES);
   for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
   {
     const SonarMount& m = c.mounts[k];
