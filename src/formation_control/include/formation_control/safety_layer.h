@@ -64,7 +64,8 @@ struct SafetyConfig
   /// Echoes outside the swept path but closer than side_distance [m] to the robot's surface may slow it (by
   /// side_slowdown of its speed at zero clearance) and turn it away (up to side_turn_rate [rad/s]). Off by
   /// default: the swept arc already guards a turn towards them, while slowing a robot that only passes beside
-  /// another held cross3's robots abreast, and room_track5's line has its neighbours 0.5 m apart.
+  /// another held cross3's robots abreast, and pushing robots 0.5 m apart off their lanes kept room_track5's line
+  /// from forming (measured at 0.6 and 0.6 rad/s: errors 3.1 and 2.0 after settling).
   double side_distance = 0.3;
   double side_slowdown = 0.0;
   double side_turn_rate = 0.0;
