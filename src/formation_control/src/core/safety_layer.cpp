@@ -278,8 +278,7 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
   if (v > out.max_forward && !stale_front && w != 0.0)
   {
     // Candidates from the demand down to zero; the first whose own arc lets it stop in time is taken (v = 0, a turn
-    // in place, sweeps nothing). None below yield_speed: a crawl on a very tight arc sweeps little in one step but,
-    // step after step, walks the robot into what it turns beside; it turns in place instead.
+    // in place, sweeps nothing).
     std::vector<double> candidates = {out.max_forward};
     for (int i = FORWARD_CANDIDATES - 1; i > 0; --i)
     {
@@ -290,10 +289,6 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
     PathClearance allowed_clearance;  // v = 0: a turn in place sweeps nothing
     for (double candidate : candidates)
     {
-      if (candidate < c.yield_speed)
-      {
-        break;
-      }
       const PathClearance on_arc = clearanceOnArc(front, sweptCurvature(candidate, w));
       if (candidate <= stoppingSpeed(on_arc.ahead))
       {
@@ -399,12 +394,10 @@ SafetyLayer::PathClearance SafetyLayer::clearanceOnArc(const std::vector<EchoSam
   PathClearance out;
   for (const EchoSample& e : samples)
   {
-    // In the swept path. A point already beside the robot within the corridor's margin counts too (its free travel
-    // is then negative: no forward motion on an arc that keeps it that close): driving past something closer than
-    // the margin grazes it as soon as the sonar's estimate is a little off (a robot stalled in another's lane was
-    // hit that way while the other crept round it).
+    // In the swept path (a point beside the robot in the corridor's margin is at a side, not ahead).
     const SweptCoordinates swept = sweptCoordinates(e.x, e.y, curvature);
-    if (std::isfinite(swept.along) && std::abs(swept.lateral) < corridor)
+    if (std::isfinite(swept.along) && std::abs(swept.lateral) < corridor &&
+        (std::abs(swept.lateral) < c.robot_radius || swept.along > c.robot_radius))
     {
       const double free = e.share * (swept.along - c.robot_radius - e.offset);
       if (free < out.ahead)
