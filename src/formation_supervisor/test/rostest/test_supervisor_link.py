@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""The supervisor's link-loss input, with the real driver and its emulator (supervisor_link.test)."""
+"""The supervisor's link-loss input, with the real driver and its emulator (supervisor_link.test). Judged from the
+supervisor's log on /rosout (rosgraph_msgs only: the workspace's Python message modules are not importable in
+every environment rostest runs in)."""
 import subprocess
 import time
 import unittest
@@ -7,15 +9,12 @@ import unittest
 import rosgraph_msgs.msg
 import rospy
 import rostest
-from formation_control.msg import DesignUpdate
 
 
 class SupervisorLink(unittest.TestCase):
     def setUp(self):
         self.log = []
-        self.designs = []
         rospy.Subscriber("/rosout", rosgraph_msgs.msg.Log, lambda m: self.log.append(m.msg))
-        rospy.Subscriber("/platoon/design", DesignUpdate, lambda m: self.designs.append(m))
         self.emulator = None
 
     def tearDown(self):
@@ -41,8 +40,8 @@ class SupervisorLink(unittest.TestCase):
     def test_a_robot_whose_driver_loses_it_is_lost_and_rejoins_when_it_is_back(self):
         self.start_emulator()
         # robot2 and robot3 have no driver: lost for stale poses; robot1 stays, so a design for robot1 alone.
-        self.wait_for("a design for robot1 alone", lambda: any(list(d.robots) == ["robot1"] for d in self.designs),
-                      20.0)
+        self.wait_for("a design for robot1 alone",
+                      lambda: any("design version 1 for robot1 published" in m for m in self.log), 20.0)
         self.emulator.kill()
         self.emulator.wait()
         killed = time.time()
@@ -53,7 +52,8 @@ class SupervisorLink(unittest.TestCase):
         self.wait_for("robot1 rejoined", lambda: any("robot1 rejoined" in m for m in self.log), 20.0)
         # Nobody was left to design for while robot1 was lost (the formation stopped); back, the design for robot1
         # alone is still the one in force: no new one.
-        self.assertEqual([list(d.robots) for d in self.designs], [["robot1"]])
+        time.sleep(1.0)
+        self.assertFalse([m for m in self.log if "design version 2" in m], "no second design")
 
 
 if __name__ == "__main__":
