@@ -164,7 +164,9 @@ void PlatoonBroadcaster::onDesign(const DesignUpdate::ConstPtr& msg)
   design_ = design;
   team_index_ = team_index;
   ROS_INFO_STREAM("platoon_broadcaster: " << name << " (" << design_.robotCount()
-                                          << " robots) from the next broadcast: " << msg->reason);
+                                          << " robots) from now: " << msg->reason);
+  // At once, not at the next period: the robots of the new design have waited since the loss (up to 50 ms saved).
+  broadcast();
 }
 
 bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why)
