@@ -2,13 +2,16 @@
 """Counts test cases in JUnit files (gtest, rostest, lint) and prints 'N passed, M failed'.
 
 A ctest test that failed without leaving a failing case in any JUnit file (a crash, a timeout, a
-rostest whose node never reported) still counts as one failure, so a failure can never be hidden.
+rostest whose node never reported) still counts as one failure, so a failure can never be hidden. Each failing
+case is printed with the first lines of its message, so that a CI log says why, not only what.
 """
 import argparse
 import os
 import re
 import sys
 import xml.etree.ElementTree as ET
+
+MESSAGE_LINES = 12  # of each failure's message, printed under its name
 
 
 def cases_in(path):
@@ -22,7 +25,13 @@ def cases_in(path):
         skipped = case.find("skipped") is not None
         if skipped:
             continue
-        result.append(("%s.%s" % (case.get("classname", ""), case.get("name", "")), not failed))
+        message = ""
+        for tag in ("failure", "error"):
+            element = case.find(tag)
+            if element is not None:
+                # gtest repeats the message in the text; other writers put it in one of the two
+                message += (element.text or "").strip() or (element.get("message") or "")
+        result.append(("%s.%s" % (case.get("classname", ""), case.get("name", "")), not failed, message))
     return result
 
 
@@ -33,6 +42,7 @@ def main():
     args = parser.parse_args()
 
     seen = {}
+    messages = {}
     for top in args.dirs:
         for base, _, files in os.walk(top):
             for name in sorted(files):
@@ -41,9 +51,10 @@ def main():
                 # rostest writes a wrapper rostest-*.xml that repeats the cases of the node's own file.
                 if name.startswith("rostest-"):
                     continue
-                for case, ok in cases_in(os.path.join(base, name)):
+                for case, ok, message in cases_in(os.path.join(base, name)):
                     key = (os.path.relpath(base, top), name, case)
                     seen[key] = ok
+                    messages[key] = message
     passed = sum(1 for ok in seen.values() if ok)
     failed_cases = [k for k, ok in seen.items() if not ok]
 
@@ -56,6 +67,11 @@ def main():
     extra = max(0, len(ctest_failed) - len(failed_cases))
     for case in failed_cases:
         print("FAILED: %s" % "/".join(case))
+        lines = [line for line in messages[case].splitlines() if line.strip()]
+        for line in lines[:MESSAGE_LINES]:
+            print("    " + line[:300])
+        if len(lines) > MESSAGE_LINES:
+            print("    (%d more lines in %s)" % (len(lines) - MESSAGE_LINES, case[1]))
     for name in ctest_failed:
         print("FAILED (ctest): %s" % name)
     failed = len(failed_cases) + extra

@@ -45,9 +45,9 @@ short_failure:       # turn5: robot3 stalls for 0.8 s (< loss_timeout): never lo
   expected_designs: 0
   actions:
     - {t: 30, action: fail, robot: robot3, mode: stall}
-    - {t: 30.8, action: revive, robot: robot3}
+    - {t: 30.8, action: revive, robot: robot3, settle: 10}  # the others held for half a second: back within 10 s
 by_hand:             # turn5: robot5 removed through ~remove_robot at 30 s, added back through ~add_robot at 50 s
-  duration: 100
+  duration: 115      # (the five judged after the turn at 60 s has settled, from 100 s)
   expected_designs: 2
   actions:
     - {t: 30, action: remove, robot: robot5, settle: 15, expect: [robot1, robot2, robot3, robot4]}

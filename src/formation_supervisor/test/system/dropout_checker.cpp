@@ -4,10 +4,11 @@
 //  - after every disturbance and schedule event, the formation error of the robots that should be
 //    active (max |h|, |theta_bar| of the active design on their ground truth) is below `tolerance` from settle_time
 //    after it until the next one, and the broadcast's robots are those robots;
-//  - no collision (the simulator's count) and no two robots closer than min_distance (a stalled robot counts at
-//    the place it stopped);
-//  - every new design active on every robot it names (observer_state running with its version) within
-//    max_switch_latency (1 s of sim time) of its detection, and no broadcast gap longer than max_halt;
+//  - no collision (the simulator's count) and no two robots closer than min_distance at any ground-truth sample (a
+//    stalled robot counts at the place it stopped);
+//  - every new design active on every robot it names (observer_state running with its version, by its stamp)
+//    within max_switch_latency (1 s of sim time) of its detection, and no broadcast gap longer than max_halt.
+// Broadcasts are judged once the ground truth of their time has arrived (a loaded machine delivers both late).
 //  - the number of designs published, when expected_designs >= 0 (a short drop-out must cause none).
 #include "../../../formation_control/test/sim_clock.h"
 
@@ -107,25 +108,19 @@ protected:
     removed_.assign(n, false);
     for (std::size_t i = 0; i < n; ++i)
     {
-      subs_.push_back(nh_.subscribe<nav_msgs::Odometry>(
-          team_[i] + "/ground_truth", 50, [this, i](const nav_msgs::Odometry::ConstPtr& m) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            const auto& q = m->pose.pose.orientation;
-            auto& h = histories_[i];
-            h.push_back({m->header.stamp.toSec(), Pose2D{m->pose.pose.position.x, m->pose.pose.position.y,
-                                                         formation_control::yawOf(q.x, q.y, q.z, q.w)}});
-            if (h.size() > 100)
-            {
-              h.pop_front();
-            }
-          }));
+      subs_.push_back(nh_.subscribe<nav_msgs::Odometry>(team_[i] + "/ground_truth", QUEUE,
+                                                        [this, i](const nav_msgs::Odometry::ConstPtr& m) {
+                                                          std::lock_guard<std::mutex> lock(mutex_);
+                                                          onTruth(i, m);
+                                                        }));
       subs_.push_back(nh_.subscribe<formation_control::ObserverState>(
-          team_[i] + "/observer_state", 50, [this, i](const formation_control::ObserverState::ConstPtr& m) {
+          team_[i] + "/observer_state", QUEUE, [this, i](const formation_control::ObserverState::ConstPtr& m) {
             std::lock_guard<std::mutex> lock(mutex_);
             const auto key = std::make_pair(m->design_version, team_[i]);
             if (m->running && !first_running_.count(key))
             {
-              first_running_[key] = ros::Time::now().toSec();
+              // The controller's own step time, not this checker's receipt (which lags on a loaded machine).
+              first_running_[key] = m->header.stamp.isZero() ? ros::Time::now().toSec() : m->header.stamp.toSec();
             }
           }));
     }
@@ -139,7 +134,7 @@ protected:
           }));
     }
     subs_.push_back(nh_.subscribe("/platoon/design", 5, &DropoutChecker::onDesign, this));
-    subs_.push_back(nh_.subscribe("/platoon/state", 50, &DropoutChecker::onPlatoon, this));
+    subs_.push_back(nh_.subscribe("/platoon/state", QUEUE, &DropoutChecker::onPlatoon, this));
     subs_.push_back(
         nh_.subscribe<std_msgs::UInt32>("/amigobot_sim/collisions", 1, [this](const std_msgs::UInt32::ConstPtr& m) {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -231,10 +226,90 @@ protected:
     return static_cast<int>(std::find(team_.begin(), team_.end(), robot) - team_.begin());
   }
 
-  void onPlatoon(const formation_control::PlatoonState::ConstPtr& m)
+  /// A ground-truth pose: kept (the last HISTORY seconds), the distances to the others' latest poses checked, and
+  /// the broadcasts waiting for it judged.
+  void onTruth(std::size_t i, const nav_msgs::Odometry::ConstPtr& m)
   {
     const double t = m->header.stamp.toSec();
+    const auto& q = m->pose.pose.orientation;
+    auto& h = histories_[i];
+    h.push_back(
+        {t, Pose2D{m->pose.pose.position.x, m->pose.pose.position.y, formation_control::yawOf(q.x, q.y, q.z, q.w)}});
+    while (!h.empty() && h.front().first < t - HISTORY)
+    {
+      h.pop_front();
+    }
+    latest_truth_ = std::max(latest_truth_, t);
+    for (std::size_t j = 0; j < team_.size(); ++j)
+    {
+      if (j != i && !removed_[i] && !removed_[j] && !histories_[j].empty())
+      {
+        const Pose2D& a = h.back().second;
+        const Pose2D& b = histories_[j].back().second;
+        const double d = std::hypot(a.x - b.x, a.y - b.y);
+        if (d < min_distance_seen_)
+        {
+          min_distance_seen_ = d;
+          closest_ = team_[std::min(i, j)] + " and " + team_[std::max(i, j)] + " at t = " + std::to_string(t) + " s";
+        }
+      }
+    }
+    judgePending();
+  }
+
+  /// Broadcasts are judged in order once every robot they name has ground truth up to their time (or, for a robot
+  /// whose topic fell silent, a second later): on a loaded machine the poses and the broadcasts arrive late and
+  /// in any order, and judging on arrival would skip them.
+  void onPlatoon(const formation_control::PlatoonState::ConstPtr& m)
+  {
     std::lock_guard<std::mutex> lock(mutex_);
+    pending_.push_back(m);
+    judgePending();
+  }
+
+  void judgePending()
+  {
+    while (!pending_.empty())
+    {
+      const formation_control::PlatoonState::ConstPtr m = pending_.front();
+      const double t = m->header.stamp.toSec();
+      bool ready = latest_truth_ > t + 1.0;
+      if (!ready)
+      {
+        ready = true;
+        for (const std::string& robot : m->robots)
+        {
+          const auto& h = histories_[static_cast<std::size_t>(teamIndex(robot))];
+          ready = ready && !h.empty() && h.back().first >= t;
+        }
+      }
+      if (!ready)
+      {
+        return;
+      }
+      pending_.pop_front();
+      judge(m);
+    }
+  }
+
+  /// The window a time belongs to: the latest disturbance or event that began at or before it.
+  Window& windowAt(double t)
+  {
+    Window* found = &windows_.front();
+    for (Window& w : windows_)
+    {
+      if (w.start <= t && w.start >= found->start)
+      {
+        found = &w;
+      }
+    }
+    return *found;
+  }
+
+  void judge(const formation_control::PlatoonState::ConstPtr& m)
+  {
+    const double t = m->header.stamp.toSec();
+    ++broadcasts_;
     if (last_broadcast_ >= 0.0 && t - last_broadcast_ > longest_gap_)
     {
       longest_gap_ = t - last_broadcast_;
@@ -244,7 +319,7 @@ protected:
     // A schedule event restarts the settling clock; a design switch does not (the disturbance that caused it did).
     if (m->event_id != event_id_)
     {
-      std::vector<std::string> expect = windows_.back().expect;  // copied: emplace_back may reallocate
+      std::vector<std::string> expect = windowAt(m->event_stamp.toSec()).expect;  // copied: emplace_back reallocates
       windows_.emplace_back(m->event_stamp.toSec(),
                             "schedule event " + std::to_string(m->event_id) + " (shape " + m->shape + ")", expect,
                             settle_time_);
@@ -264,26 +339,10 @@ protected:
       Pose2D pose;
       if (!poseAt(static_cast<std::size_t>(teamIndex(robot)), t, &pose))
       {
-        return;  // not enough ground truth yet
+        ++unjudged_;  // a robot whose topic fell silent (stalled) before the broadcaster noticed
+        return;
       }
       active.push_back(pose);
-    }
-    for (std::size_t i = 0; i < team_.size(); ++i)
-    {
-      for (std::size_t j = i + 1; j < team_.size(); ++j)
-      {
-        if (!removed_[i] && !removed_[j] && !histories_[i].empty() && !histories_[j].empty())
-        {
-          const Pose2D& a = histories_[i].back().second;
-          const Pose2D& b = histories_[j].back().second;
-          const double d = std::hypot(a.x - b.x, a.y - b.y);
-          if (d < min_distance_seen_)
-          {
-            min_distance_seen_ = d;
-            closest_ = team_[i] + " and " + team_[j] + " at t = " + std::to_string(t) + " s";
-          }
-        }
-      }
     }
     formation_control::FormationState frame =
         formation_control::initialFormationState(*design->second, m->shape, 0.0, 0.0);
@@ -292,7 +351,7 @@ protected:
     const formation_control::PlatoonEvaluation eval =
         formation_control::evaluateFormation(*design->second, &frame, active);
     const double error = std::max(eval.h.cwiseAbs().maxCoeff(), eval.theta_bar.cwiseAbs().maxCoeff());
-    Window& w = windows_.back();
+    Window& w = windowAt(t);
     if (error >= tolerance_)
     {
       w.last_violation = t;
@@ -365,7 +424,7 @@ protected:
       removed_[i] = false;
     }
     const double t = ros::Time::now().toSec();
-    std::vector<std::string> expect = a.expect.empty() ? windows_.back().expect : a.expect;
+    std::vector<std::string> expect = a.expect.empty() ? windowAt(t).expect : a.expect;
     windows_.emplace_back(t, a.kind + " " + a.robot + (a.mode.empty() ? "" : " (" + a.mode + ")"), expect,
                           a.settle >= 0.0 ? a.settle : disturbance_settle_time_);
     performed_.push_back({t, a.kind + " " + a.robot});
@@ -380,7 +439,12 @@ protected:
   std::vector<std::string> team_;
   std::vector<Action> actions_;
   std::vector<std::pair<double, std::string>> performed_;
+  static constexpr uint32_t QUEUE = 2000;  ///< messages per subscription: none dropped while the checker lags
+  static constexpr double HISTORY = 10.0;  ///< [s] of ground truth kept per robot
   std::vector<std::deque<std::pair<double, Pose2D>>> histories_;
+  std::deque<formation_control::PlatoonState::ConstPtr> pending_;  ///< broadcasts waiting for their ground truth
+  double latest_truth_ = -1.0;                                     ///< [s] newest ground-truth stamp of any robot
+  long broadcasts_ = 0, unjudged_ = 0;
   std::vector<bool> removed_;
   std::map<std::pair<uint32_t, std::string>, double> first_running_;
   std::vector<Window> windows_;
@@ -407,7 +471,9 @@ TEST_F(DropoutChecker, RobotsLostAndRejoined)
   std::sort(windows_.begin(), windows_.end(), [](const Window& a, const Window& b) { return a.start < b.start; });
   std::cout << "drop-out run: " << team_.size() << " robots, tolerance " << tolerance_ << ", settle_time "
             << settle_time_ << " s after a schedule event, " << disturbance_settle_time_ << " s after a disturbance, "
-            << updates_.size() << " designs" << std::endl;
+            << updates_.size() << " designs; " << broadcasts_ << " broadcasts judged, " << unjudged_
+            << " without ground truth of a robot they name, " << pending_.size() << " still waiting at the end"
+            << std::endl;
   for (std::size_t k = 0; k < windows_.size(); ++k)
   {
     const Window& w = windows_[k];
