@@ -188,12 +188,6 @@ if(CATKIN_ENABLE_TESTING)
     foreach(spec_file ${FC_SCENARIOS})
       get_filename_component(spec ${spec_file} NAME_WE)
       foreach(mode centralized decentralized)
-        # Not registered: cross3 centralized. Its swap re-forms (0.001-0.003) and kept 0.481-0.484 m in five runs, but
-        # one CI run had two robots 0.367 m apart (under the 0.41 m of 0.05 m between surfaces): the give-way does not
-        # keep the margin every time (issue 10, docs/architecture.md "Sonar safety layer").
-        if(spec STREQUAL "cross3" AND mode STREQUAL "centralized")
-          continue()
-        endif()
         # The room track also judges the observers from ground truth, while the safety layer intervenes too.
         set(fc_observer_args "")
         if(spec STREQUAL "room_track3" AND mode STREQUAL "decentralized")

@@ -55,7 +55,11 @@ struct SafetyConfig
   formation_design::Limits limits;  ///< the design's limits (speeds clamp the output)
   double deceleration = 0.24;       ///< [m/s^2] braking assumed; at most limits.max_linear_acceleration
   double margin = 0.1;              ///< [m] from the robot's surface to the echo when it has stopped
-  double latency = 0.1;             ///< [s] from an echo to the robot braking: control period plus actuation
+  /// [s] from an echo to the robot braking: control period plus actuation. SafetyLayer::step assumes more when the
+  /// demands come further apart (a loaded machine, a lossy link): the longest interval of the last
+  /// latency_memory [s] plus half of this.
+  double latency = 0.1;
+  double latency_memory = 2.0;
   double robot_radius = formation_design::AMIGOBOT_RADIUS;  ///< [m]
   /// [m] beyond the radius at each side: the swept path counted as ahead. The path follows the arc the command
   /// drives (curvature omega / v): a robot moving past a neighbour or along a wall is not slowed by it, one
@@ -118,12 +122,18 @@ public:
   /// taken off. Never throws; non-finite inputs give a safe state.
   SafetyOutput filter(const VelocityCommand& demand, const SonarReadings& readings, double current_speed) const;
 
-  /// filter() with the give-way rule, for a command `dt` [s] after the previous one (the time the robot has been
-  /// held ahead accumulates over the calls; a gap longer than a second resets it).
+  /// filter() with the give-way rule and the latency of the demands' own timing, for a command `dt` [s] after the
+  /// previous one (the time the robot has been held ahead accumulates over the calls; a gap longer than a second
+  /// resets it). A command stays in force until the next: a late one lets the robot travel further than
+  /// `latency` allows, so the stopping speed assumes the longest recent interval (see SafetyConfig::latency).
   SafetyOutput step(const VelocityCommand& demand, const SonarReadings& readings, double current_speed, double dt);
 
-  /// v such that v * latency + v^2 / (2 deceleration) <= distance - margin (0 when there is no room).
+  /// v such that v * latency + v^2 / (2 deceleration) <= distance - margin (0 when there is no room), with the
+  /// latency now assumed (latency()).
   double stoppingSpeed(double distance) const;
+
+  /// [s] the latency the stopping speed assumes now: SafetyConfig::latency, or more after late demands (step()).
+  double latency() const { return latency_; }
 
   const SafetyConfig& config() const { return config_; }
 
@@ -149,6 +159,8 @@ private:
   PathClearance clearanceOnArc(const std::vector<EchoSample>& samples, double curvature) const;
 
   SafetyConfig config_;
+  double latency_ = 0.0;     ///< [s] assumed now (stoppingSpeed)
+  double slowest_dt_ = 0.0;  ///< [s] longest recent interval between demands, decaying over latency_memory
   double held_for_ = 0.0;    ///< [s] the robot has been held ahead without a break
   double yield_left_ = 0.0;  ///< [s] of the current give-way turn still to go
 };

@@ -108,6 +108,7 @@ std::string SafetyConfig::validate() const
            " m/s^2: the robot cannot brake harder)");
   rule(out, finite_non_negative(margin), "margin", margin, "finite and >= 0 [m]");
   rule(out, finite_non_negative(latency) && latency < 5.0, "latency", latency, "in [0, 5) s");
+  rule(out, finite_positive(latency_memory), "latency_memory", latency_memory, "finite and > 0 [s]");
   rule(out, finite_positive(robot_radius), "robot_radius", robot_radius, "finite and > 0 [m]");
   rule(out, finite_non_negative(corridor_margin), "corridor_margin", corridor_margin, "finite and >= 0 [m]");
   rule(out, finite_positive(side_distance), "side_distance", side_distance, "finite and > 0 [m]");
@@ -142,7 +143,7 @@ std::string SafetyConfig::validate() const
   return text;
 }
 
-SafetyLayer::SafetyLayer(const SafetyConfig& config) : config_(config)
+SafetyLayer::SafetyLayer(const SafetyConfig& config) : config_(config), latency_(config.latency)
 {
   const std::string problems = config_.validate();
   if (!problems.empty())
@@ -164,7 +165,7 @@ double SafetyLayer::stoppingSpeed(double distance) const
   }
   // v T + v^2 / (2 a) = room  ->  v = -a T + sqrt((a T)^2 + 2 a room)
   const double a = config_.deceleration;
-  const double at = a * config_.latency;
+  const double at = a * latency_;
   return std::max(0.0, -at + std::sqrt(at * at + 2.0 * a * room));
 }
 
@@ -349,8 +350,20 @@ SafetyOutput SafetyLayer::filter(const VelocityCommand& demand, const SonarReadi
 SafetyOutput SafetyLayer::step(const VelocityCommand& demand, const SonarReadings& readings, double current_speed,
                                double dt)
 {
-  SafetyOutput out = filter(demand, readings, current_speed);
   const SafetyConfig& c = config_;
+  // The interval this command follows is the best guess of how long it will be in force: the longest of the last
+  // latency_memory seconds (decaying, so one late demand is not held against the robot for ever). A gap over a
+  // second is a restart (the robot was stopped), not a late demand.
+  if (std::isfinite(dt) && dt > 0.0 && dt <= 1.0)
+  {
+    slowest_dt_ = std::max(dt, slowest_dt_ * std::exp(-dt / c.latency_memory));
+  }
+  latency_ = std::max(c.latency, slowest_dt_ + 0.5 * c.latency);
+  SafetyOutput out = filter(demand, readings, current_speed);
+  if (latency_ > c.latency && out.intervened())
+  {
+    out.text += "; demands up to " + number(slowest_dt_) + " s apart: latency " + number(latency_) + " s assumed";
+  }
   if (c.yield_after <= 0.0 || !std::isfinite(dt) || dt < 0.0 || dt > 1.0)
   {
     held_for_ = 0.0;

@@ -44,6 +44,7 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   config.deceleration = params.positiveNumber("deceleration", 0.8 * design.limits.max_linear_acceleration);
   config.margin = params.number("margin", config.margin);
   config.latency = params.number("latency", config.latency);
+  config.latency_memory = params.number("latency_memory", config.latency_memory);
   config.corridor_margin = params.number("corridor_margin", config.corridor_margin);
   config.side_distance = params.positiveNumber("side_distance", config.side_distance);
   config.side_slowdown = params.number("side_slowdown", config.side_slowdown);

@@ -308,6 +308,40 @@ TEST(SafetyLayer, AHeldRobotGivesWayByTurningRight)
   }
 }
 
+TEST(SafetyLayer, LateDemandsLengthenTheLatencyAssumed)
+{
+  SafetyLayer layer(config());
+  const SafetyConfig& c = layer.config();
+  const SonarReadings ahead = wall(1.0);
+  const double on_time = layer.step({1.0, 0.0}, ahead, 1.0, 0.05).command.linear;
+  EXPECT_DOUBLE_EQ(layer.latency(), c.latency);  // at the 20 Hz rate: the configured latency
+  EXPECT_DOUBLE_EQ(on_time, layer.stoppingSpeed(layer.filter({1.0, 0.0}, ahead, 1.0).distance_ahead));
+  // A demand 0.4 s after the previous one: the robot may run 0.4 s on this command too.
+  const SafetyOutput late = layer.step({1.0, 0.0}, ahead, 1.0, 0.4);
+  EXPECT_DOUBLE_EQ(layer.latency(), 0.4 + 0.5 * c.latency);
+  EXPECT_LT(late.command.linear, on_time - 0.05);
+  // The stop still leaves the margin with that latency (v T + v^2 / 2a = d - margin).
+  const double v = late.command.linear;
+  EXPECT_NEAR(v * layer.latency() + v * v / (2.0 * c.deceleration), late.distance_ahead - c.margin, 1e-12);
+  EXPECT_NE(late.text.find("latency 0.450 s assumed"), std::string::npos) << late.text;
+  // Back on time, the memory fades: after latency_memory the assumption has shrunk by e, after 5 of it, gone.
+  double t = 0.0;
+  for (; t < c.latency_memory - 1e-9; t += 0.05)
+  {
+    layer.step({1.0, 0.0}, ahead, 1.0, 0.05);
+  }
+  EXPECT_NEAR(layer.latency(), 0.4 / std::exp(1.0) + 0.5 * c.latency, 0.01);
+  for (; t < 5.0 * c.latency_memory; t += 0.05)
+  {
+    layer.step({1.0, 0.0}, ahead, 1.0, 0.05);
+  }
+  EXPECT_DOUBLE_EQ(layer.latency(), c.latency);
+  EXPECT_DOUBLE_EQ(layer.step({1.0, 0.0}, ahead, 1.0, 0.05).command.linear, on_time);
+  // A gap over a second is a restart, not a late demand.
+  layer.step({1.0, 0.0}, ahead, 1.0, 5.0);
+  EXPECT_DOUBLE_EQ(layer.latency(), c.latency);
+}
+
 TEST(SafetyLayer, NeverReversesIntoWhatTheRearSonarsSee)
 {
   const SafetyLayer layer(config());
