@@ -180,6 +180,39 @@ TEST(DesignSwitch, ControllersSwitchAtTheBroadcastThatCarriesTheirDesign)
   EXPECT_EQ(robot2.onBroadcast(1).kind, DesignSwitch::Step::Kind::SAME);
 }
 
+TEST(DesignSwitch, TheBroadcastersAndTheBaselinesSwitchCheckTheTeamAndReadWhatTheyNeed)
+{
+  // The broadcaster's: every robot, the header only, the team's robots in its order.
+  const RedesignResult four = designFor(WITHOUT_3, 1);
+  DesignSwitch broadcaster("", 0, TEAM, formation_control::ReadOptions::headerOnly());
+  EXPECT_EQ(broadcaster.offer(1, WITHOUT_3, four.design_yaml), "");
+  const DesignSwitch::Step now = broadcaster.onBroadcast(1);
+  ASSERT_EQ(now.kind, DesignSwitch::Step::Kind::SWITCH);
+  EXPECT_EQ(now.design->robots, WITHOUT_3);
+  EXPECT_EQ(now.design->functionCount(), four.design.functionCount());
+  for (const auto& observer : now.design->observers)
+  {
+    EXPECT_TRUE(observer.method.empty());  // the robots' blocks are the controllers' to read
+  }
+  // The centralised baseline's: the whole file (F and every block), the same team rule.
+  DesignSwitch baseline("", 0, TEAM);
+  EXPECT_EQ(baseline.offer(1, WITHOUT_3, four.design_yaml), "");
+  const DesignSwitch::Step whole = baseline.onBroadcast(1);
+  ASSERT_EQ(whole.kind, DesignSwitch::Step::Kind::SWITCH);
+  for (const auto& observer : whole.design->observers)
+  {
+    EXPECT_FALSE(observer.method.empty());
+  }
+  // A robot outside the team, or the team's robots out of order: refused, nothing changes.
+  DesignSwitch strict("", 0, TEAM);
+  const std::vector<std::string> stranger = {"robot1", "robot2", "robot9"};
+  EXPECT_NE(strict.offer(1, stranger, four.design_yaml).find("robot 'robot9' is not in the team"), std::string::npos);
+  const std::vector<std::string> swapped = {"robot2", "robot1", "robot4", "robot5"};
+  EXPECT_NE(strict.offer(1, swapped, four.design_yaml).find("not in the team's order"), std::string::npos);
+  EXPECT_EQ(strict.onBroadcast(1).kind, DesignSwitch::Step::Kind::WAITING);
+  EXPECT_EQ(strict.offer(1, WITHOUT_3, four.design_yaml), "");
+}
+
 TEST(DesignSwitch, TheFirstCommandOfANewDesignMovesNoMoreThanTheAccelerationLimits)
 {
   // A controller re-initialised on the new design (z = L pinv(C) y) starts from the last applied command.

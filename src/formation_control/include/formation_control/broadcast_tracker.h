@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,14 +70,19 @@ private:
 class DesignSwitch
 {
 public:
-  /// `robot`: the controller's robot ("" for the centralised baseline, which reads every robot's block);
-  /// `version`: the design it runs at the start (0: the launch design).
-  explicit DesignSwitch(std::string robot, uint32_t version = 0);
+  /// `robot`: the controller's robot ("" for the centralised baseline and the broadcaster, which serve every
+  /// robot); `version`: the design it runs at the start (0: the launch design); `team`: when not empty, every
+  /// design's robots must be of it, in its order (the launch design's robots, which the node has topics for);
+  /// `options`: what of a design file to read (default: the robot's block, or the whole file for robot "";
+  /// the broadcaster reads the header only).
+  explicit DesignSwitch(std::string robot, uint32_t version = 0, std::vector<std::string> team = {},
+                        std::optional<ReadOptions> options = std::nullopt);
 
   /// A new design `version` for `robots` (the file's text `design_yaml`). Returns "" when accepted, otherwise why
-  /// it is refused (the robot keeps what it has): not newer than the newest offered, robots not the file's, the
-  /// file unreadable (the one design reader's message). A design without this robot is accepted without reading
-  /// the file: the controller will stop its robot when the broadcast switches to it.
+  /// it is refused (the robot keeps what it has): not newer than the newest offered, a robot not of the team or
+  /// out of its order, robots not the file's, the file unreadable (the one design reader's message). A design
+  /// without this robot is accepted without reading the file: the controller will stop its robot when the
+  /// broadcast switches to it.
   std::string offer(uint32_t version, const std::vector<std::string>& robots, const std::string& design_yaml);
 
   struct Step
@@ -103,7 +109,9 @@ public:
 
 private:
   std::string robot_;
-  uint32_t version_ = 0;  ///< the design in force for this controller
+  std::vector<std::string> team_;       ///< empty: any robots
+  std::optional<ReadOptions> options_;  ///< empty: by robot_
+  uint32_t version_ = 0;                ///< the design in force for this controller
   bool left_out_ = false;
   bool any_offer_ = false;
   uint32_t offered_version_ = 0;  ///< the newest offered design

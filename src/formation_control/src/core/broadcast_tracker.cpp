@@ -91,7 +91,10 @@ bool StatusAnnouncer::shouldAnnounce(bool ok, const std::string& message, double
   return true;
 }
 
-DesignSwitch::DesignSwitch(std::string robot, uint32_t version) : robot_(std::move(robot)), version_(version) {}
+DesignSwitch::DesignSwitch(std::string robot, uint32_t version, std::vector<std::string> team,
+                           std::optional<ReadOptions> options)
+  : robot_(std::move(robot)), team_(std::move(team)), options_(std::move(options)), version_(version)
+{}
 
 std::string DesignSwitch::offer(uint32_t version, const std::vector<std::string>& robots,
                                 const std::string& design_yaml)
@@ -102,13 +105,26 @@ std::string DesignSwitch::offer(uint32_t version, const std::vector<std::string>
     return name + " refused: not newer than the newest one (" +
            std::to_string(any_offer_ ? offered_version_ : version_) + ")";
   }
+  if (!team_.empty())
+  {
+    auto next = team_.begin();
+    for (const std::string& robot : robots)
+    {
+      const auto it = std::find(next, team_.end(), robot);
+      if (it == team_.end())
+      {
+        return name + " refused: robot '" + robot + "' is not in the team, or not in the team's order";
+      }
+      next = it + 1;
+    }
+  }
   const bool present = robot_.empty() || std::find(robots.begin(), robots.end(), robot_) != robots.end();
   std::shared_ptr<Design> design;
   if (present)
   {
     design = std::make_shared<Design>();
     std::string error;
-    const ReadOptions options = robot_.empty() ? ReadOptions() : ReadOptions::robotOnly(robot_);
+    const ReadOptions options = options_ ? *options_ : robot_.empty() ? ReadOptions() : ReadOptions::robotOnly(robot_);
     if (!parseDesign(design_yaml, design.get(), &error, options))
     {
       return name + " refused: " + error;

@@ -33,6 +33,7 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
     track_ = std::make_shared<const Track>(Track::build(*design_.scenario.track));
   }
   team_ = design_.robots;
+  design_switch_ = DesignSwitch("", 0, team_);
   useDesign(design_);
   for (const auto& robot : team_)
   {
@@ -76,19 +77,7 @@ void CentralizedControllerRos::useDesign(const Design& design)
 
 void CentralizedControllerRos::onDesign(const DesignUpdate::ConstPtr& msg)
 {
-  std::string refusal;
-  for (std::size_t j = 0; refusal.empty() && j < msg->robots.size(); ++j)
-  {
-    if (std::find(team_.begin(), team_.end(), msg->robots[j]) == team_.end())
-    {
-      refusal = "design version " + std::to_string(msg->version) + " refused: robot '" + msg->robots[j] +
-                "' is not in the team this controller drives";
-    }
-  }
-  if (refusal.empty())
-  {
-    refusal = design_switch_.offer(msg->version, msg->robots, msg->design_yaml);
-  }
+  const std::string refusal = design_switch_.offer(msg->version, msg->robots, msg->design_yaml);
   if (!refusal.empty())
   {
     ROS_ERROR_STREAM("centralized_controller: " << refusal);

@@ -47,6 +47,7 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   {
     team_index_.push_back(i);
   }
+  design_switch_ = DesignSwitch("", 0, team_, ReadOptions::headerOnly());
   const int robot_count = design_.robotCount();
   topic_poses_.resize(robot_count);
   controller_heard_.resize(robot_count);
@@ -123,35 +124,31 @@ void PlatoonBroadcaster::onCommand(const FormationCommand::ConstPtr& msg)
 void PlatoonBroadcaster::onDesign(const DesignUpdate::ConstPtr& msg)
 {
   const std::string name = "design version " + std::to_string(msg->version);
-  auto refuse = [&](const std::string& why) {
-    report(diagnostic_msgs::DiagnosticStatus::ERROR, name + " refused: " + why);
-    ROS_ERROR_STREAM("platoon_broadcaster: " << name << " refused: " << why);
+  auto refuse = [&](const std::string& refusal) {
+    report(diagnostic_msgs::DiagnosticStatus::ERROR, refusal);
+    ROS_ERROR_STREAM("platoon_broadcaster: " << refusal);
   };
   if (msg->version <= encoder_->designVersion())
   {
     return;  // a latched re-delivery of the design in force (or an older one)
   }
   // The header is what the broadcaster evaluates (the robots' blocks are their controllers' to check): at N = 20 it
-  // reads in a tenth of the whole file's time.
-  Design design;
-  std::string error;
-  if (!parseDesign(msg->design_yaml, &design, &error, ReadOptions::headerOnly()))
+  // reads in a tenth of the whole file's time. The broadcaster switches at once, in the broadcast below.
+  const std::string refusal = design_switch_.offer(msg->version, msg->robots, msg->design_yaml);
+  if (!refusal.empty())
   {
-    return refuse(error);
+    return refuse(refusal);
   }
+  const DesignSwitch::Step step = design_switch_.onBroadcast(msg->version);
+  if (step.kind != DesignSwitch::Step::Kind::SWITCH || !step.design)
+  {
+    return refuse(name + " refused: " + step.reason);  // not reached: the broadcaster serves every robot
+  }
+  const Design& design = *step.design;
   std::vector<int> team_index;
   for (const std::string& robot : design.robots)
   {
-    const auto it = std::find(team_.begin(), team_.end(), robot);
-    if (it == team_.end() || (!team_index.empty() && it - team_.begin() <= team_index.back()))
-    {
-      return refuse("robot '" + robot + "' is not in the team, or not in the team's order");
-    }
-    team_index.push_back(static_cast<int>(it - team_.begin()));
-  }
-  if (design.robots != msg->robots)
-  {
-    return refuse("its file's robots are not the update's robots");
+    team_index.push_back(static_cast<int>(std::find(team_.begin(), team_.end(), robot) - team_.begin()));
   }
   try
   {
@@ -159,7 +156,7 @@ void PlatoonBroadcaster::onDesign(const DesignUpdate::ConstPtr& msg)
   }
   catch (const std::invalid_argument& e)
   {
-    return refuse(e.what());
+    return refuse(name + " refused: " + e.what());
   }
   design_ = design;
   team_index_ = team_index;

@@ -8,6 +8,7 @@
 #include "formation_control/FormationCommand.h"
 #include "formation_control/ObserverState.h"
 #include "formation_control/PlatoonState.h"
+#include "formation_control/broadcast_tracker.h"
 #include "formation_control/platoon_broadcast.h"
 #include "formation_control/platoon_functions.h"
 
@@ -58,6 +59,8 @@ private:
   Design design_;                  ///< the design in force (the launch design, or the supervisor's latest)
   std::vector<std::string> team_;  ///< every robot (the launch design's): poses and heartbeats are kept per team robot
   std::vector<int> team_index_;    ///< per robot of design_, its index in team_
+  /// The supervisor's designs (the header of each: what the broadcaster evaluates), checked against team_.
+  DesignSwitch design_switch_{""};
   std::string pose_source_, map_frame_, base_frame_suffix_;
   double timeout_ = 0.3, controller_timeout_ = 1.0;
   bool monitor_controllers_ = true;
