@@ -6,7 +6,8 @@
 //    after it until the next one, and the broadcast's robots are those robots;
 //  - no collision (the simulator's count) and no two robots closer than min_distance at any ground-truth sample (a
 //    stalled robot counts at the place it stopped);
-//  - every new design active on every robot it names (observer_state running with its version, by its stamp)
+//  - every new design active on every robot it names (observer_state running with its version, by the stamp of
+//    the broadcast it stepped on)
 //    within max_switch_latency (1 s of sim time) of its detection, and no broadcast gap longer than max_halt.
 // Broadcasts are judged once the ground truth of their time has arrived (a loaded machine delivers both late).
 //  - the number of designs published, when expected_designs >= 0 (a short drop-out must cause none).
@@ -119,7 +120,8 @@ protected:
             const auto key = std::make_pair(m->design_version, team_[i]);
             if (m->running && !first_running_.count(key))
             {
-              // The controller's own step time, not this checker's receipt (which lags on a loaded machine).
+              // The stamp of the broadcast the controller stepped on, not this checker's receipt (which lags on a
+              // loaded machine).
               first_running_[key] = m->header.stamp.isZero() ? ros::Time::now().toSec() : m->header.stamp.toSec();
             }
           }));
