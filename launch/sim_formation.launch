@@ -79,7 +79,8 @@
        all in the nodelet manager, count once on the broadcast; each one's own odom tells that it is there.
        With safety:=true each robot's safety layer (same manager) publishes cmd_vel (the simulator and the
        listeners subscribe to it, as to the controller's without the layer) and safety_applied (its controller
-       subscribes), and subscribes to its sonar and, last, to safety_demand (the controller publishes it). The
+       subscribes), and subscribes to its sonar (counted: `sonar` is every sonar/<k>; a CI run once started with
+       one robot's sonar not yet connected, and its layer held it for 9 s) and to safety_demand. The
        supervisor (supervisor:=true) subscribes to every robot's ground_truth and observer_state: counted too, so that
        it hears every robot from t = 0 (a robot it never hears of is lost after loss_timeout). -->
   <arg name="decentralized" value="$(eval mode == 'decentralized')"/>
@@ -107,6 +108,7 @@
       observer_state: $(arg wait_observer_state)
       safety_demand: $(arg wait_safety)
       safety_applied: $(arg wait_safety)
+      sonar: $(arg wait_safety)
   </rosparam>
   <rosparam if="$(eval start_paused and not relayed)" ns="/amigobot_sim" subst_value="true">
     wait_for_subscribers:

@@ -233,7 +233,8 @@ void readFiringOrder(ParamReader& params, SonarConfig& sonar)
   }
 }
 
-// ~wait_for_robot_subscribers: {odom: 1, ground_truth: 2} (topics relative to each robot's namespace).
+// ~wait_for_robot_subscribers: {odom: 1, ground_truth: 2} (topics relative to each robot's namespace; `sonar`
+// stands for every sonar/<k>).
 // ~wait_for_subscribers: [{topic: /platoon/state, per_robot: 1, fixed: 1}, ...] (a list: rosparam would take a
 // map key with a slash for a parameter path).
 void readStartGate(ParamReader& params, StartGateOptions& start)
@@ -254,6 +255,15 @@ void readStartGate(ParamReader& params, StartGateOptions& start)
         if (entry.second.getType() != XmlRpc::XmlRpcValue::TypeInt)
         {
           params.fail("wait_for_robot_subscribers/" + entry.first, "must be an integer (minimum subscribers)");
+          continue;
+        }
+        if (entry.first == "sonar")
+        {
+          // Every transducer's topic (a map key cannot hold the slash of "sonar/0": rosparam reads it as a path).
+          for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
+          {
+            start.robot_topics["sonar/" + std::to_string(k)] = static_cast<int>(entry.second);
+          }
           continue;
         }
         start.robot_topics[entry.first] = static_cast<int>(entry.second);

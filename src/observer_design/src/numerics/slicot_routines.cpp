@@ -446,10 +446,11 @@ FeedbackResult placePoles(const Matrix& a, const Matrix& b, const ComplexVector&
 
   // Varga's Schur method can break down on exactly structured data (e.g. a nilpotent A whose Jordan blocks
   // round to tiny complex pairs; seen on the 3-robot chain with gains ~1e16). A random orthogonal change of
-  // coordinates x = Q x' removes the exact structure without changing the problem, so retry with a few.
+  // coordinates x = Q x' removes the exact structure without changing the problem, so retry with a few (which basis
+  // works depends on the BLAS and the CPU: on one machine none of the first four did for that chain).
   std::mt19937 generator(12345);
   std::normal_distribution<double> normal(0.0, 1.0);
-  constexpr int ATTEMPTS = 4;
+  constexpr int ATTEMPTS = 16;
   std::string last_failure;
   for (int attempt = 0; attempt < ATTEMPTS; ++attempt)
   {
