@@ -14,9 +14,12 @@ write_junit()  # name, status(0/1), message file
 {
   local name=$1 status=$2 log=$3
   /usr/bin/python3 - "$out/$name.xml" "$name" "$status" "$log" <<'PY'
-import sys, html
+import html, re, sys
 path, name, status, log = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
 text = open(log, errors="replace").read()[-20000:]
+# Colour codes and other control characters are not allowed in XML 1.0 (clang-tidy's output has them).
+text = re.sub(r"\x1b\[[0-9;]*[A-Za-z]", "", text)
+text = re.sub(r"[\x00-\x08\x0b\x0c\x0e-\x1f]", "", text)
 body = "" if status == 0 else '<failure message="%s">%s</failure>' % (name, html.escape(text))
 open(path, "w").write('<?xml version="1.0"?>\n<testsuite name="lint" tests="1" failures="%d">'
                       '<testcase classname="lint" name="%s">%s</testcase></testsuite>\n' % (status != 0, name, body))

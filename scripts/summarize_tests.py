@@ -18,7 +18,7 @@ def cases_in(path):
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
-        return [("%s (unparseable: %s)" % (path, exc), False)]
+        return [("%s (unparseable: %s)" % (path, exc), False, str(exc))]
     result = []
     for case in root.iter("testcase"):
         failed = case.find("failure") is not None or case.find("error") is not None

@@ -108,14 +108,20 @@ std::string DesignSwitch::offer(uint32_t version, const std::vector<std::string>
   if (!team_.empty())
   {
     auto next = team_.begin();
+    const std::string* misfit = nullptr;
     for (const std::string& robot : robots)
     {
       const auto it = std::find(next, team_.end(), robot);
       if (it == team_.end())
       {
-        return name + " refused: robot '" + robot + "' is not in the team, or not in the team's order";
+        misfit = &robot;
+        break;
       }
       next = it + 1;
+    }
+    if (misfit)
+    {
+      return name + " refused: robot '" + *misfit + "' is not in the team, or not in the team's order";
     }
   }
   const bool present = robot_.empty() || std::find(robots.begin(), robots.end(), robot_) != robots.end();
