@@ -41,8 +41,7 @@ def main():
     parser.add_argument("--ctest-log", default=None)
     args = parser.parse_args()
 
-    seen = {}
-    messages = {}
+    seen = {}  # (dir, file, case) -> (passed, failure message)
     for top in args.dirs:
         for base, _, files in os.walk(top):
             for name in sorted(files):
@@ -53,10 +52,9 @@ def main():
                     continue
                 for case, ok, message in cases_in(os.path.join(base, name)):
                     key = (os.path.relpath(base, top), name, case)
-                    seen[key] = ok
-                    messages[key] = message
-    passed = sum(1 for ok in seen.values() if ok)
-    failed_cases = [k for k, ok in seen.items() if not ok]
+                    seen[key] = (ok, message)
+    passed = sum(1 for ok, _ in seen.values() if ok)
+    failed_cases = [k for k, (ok, _) in seen.items() if not ok]
 
     ctest_failed = []
     if args.ctest_log and os.path.exists(args.ctest_log):
@@ -67,7 +65,7 @@ def main():
     extra = max(0, len(ctest_failed) - len(failed_cases))
     for case in failed_cases:
         print("FAILED: %s" % "/".join(case))
-        lines = [line for line in messages[case].splitlines() if line.strip()]
+        lines = [line for line in seen[case][1].splitlines() if line.strip()]
         for line in lines[:MESSAGE_LINES]:
             print("    " + line[:300])
         if len(lines) > MESSAGE_LINES:

@@ -351,10 +351,11 @@ SafetyOutput SafetyLayer::step(const VelocityCommand& demand, const SonarReading
                                double dt)
 {
   const SafetyConfig& c = config_;
+  // A gap over a second (or no valid dt) is a restart (the robot was stopped), not the next command of a sequence.
+  const bool in_sequence = std::isfinite(dt) && dt >= 0.0 && dt <= 1.0;
   // The interval this command follows is the best guess of how long it will be in force: the longest of the last
-  // latency_memory seconds (decaying, so one late demand is not held against the robot for ever). A gap over a
-  // second is a restart (the robot was stopped), not a late demand.
-  if (std::isfinite(dt) && dt > 0.0 && dt <= 1.0)
+  // latency_memory seconds (decaying, so one late demand is not held against the robot for ever).
+  if (in_sequence && dt > 0.0)
   {
     slowest_dt_ = std::max(dt, slowest_dt_ * std::exp(-dt / c.latency_memory));
   }
@@ -364,7 +365,7 @@ SafetyOutput SafetyLayer::step(const VelocityCommand& demand, const SonarReading
   {
     out.text += "; demands up to " + number(slowest_dt_) + " s apart: latency " + number(latency_) + " s assumed";
   }
-  if (c.yield_after <= 0.0 || !std::isfinite(dt) || dt < 0.0 || dt > 1.0)
+  if (c.yield_after <= 0.0 || !in_sequence)
   {
     held_for_ = 0.0;
     yield_left_ = 0.0;

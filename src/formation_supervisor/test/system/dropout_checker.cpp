@@ -7,10 +7,10 @@
 //  - no collision (the simulator's count) and no two robots closer than min_distance at any ground-truth sample (a
 //    stalled robot counts at the place it stopped);
 //  - every new design active on every robot it names (observer_state running with its version, by the stamp of
-//    the broadcast it stepped on)
-//    within max_switch_latency (1 s of sim time) of its detection, and no broadcast gap longer than max_halt.
-// Broadcasts are judged once the ground truth of their time has arrived (a loaded machine delivers both late).
+//    the broadcast it stepped on) within max_switch_latency (1 s of sim time) of its detection, and no broadcast
+//    gap longer than max_halt;
 //  - the number of designs published, when expected_designs >= 0 (a short drop-out must cause none).
+// Broadcasts are judged once the ground truth of their time has arrived (a loaded machine delivers both late).
 #include "../../../formation_control/test/sim_clock.h"
 
 #include <amigobot_sim/FailRobot.h>
