@@ -10,7 +10,8 @@
   <arg name="spec" doc="formation spec file"/>
   <arg name="design" doc="design file written by design_formation for this spec"/>
   <arg name="mode" default="decentralized" doc="decentralized | centralized"/>
-  <arg name="rate_factor" default="10" doc="simulator speed-up; formation_control's system rostests use 10"/>
+  <arg name="sync" default="true" doc="sync mode (docs/simulator.md): the same result on any machine, flat out"/>
+  <arg name="rate_factor" default="$(eval 0 if sync else 10)" doc="simulator speed (sync mode: an upper bound, 0 none)"/>
   <arg name="pose_source" default="ground_truth"/>
   <arg name="marker_radius" default="0.18" doc="[m] radius of the robots drawn in rviz (the paper's 30 m wide example
        needs larger ones to be seen)"/>
@@ -31,6 +32,7 @@
     <arg name="mode" value="$(arg mode)"/>
     <arg name="pose_source" value="$(arg pose_source)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/>
+    <arg name="sync" value="$(arg sync)"/>
     <arg name="sonar_rate" value="$(eval 10.0 if safety else 0.0)"/>
     <arg name="safety" value="$(arg safety)"/>
     <arg name="supervisor" value="$(arg supervisor)"/>

@@ -15,7 +15,13 @@
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/formation_$(arg scenario)_$(arg mode).bag" doc="bag path when record:=true"/>
-  <arg name="rate_factor" default="1.0" doc="simulator speed: 1 real time, k times, 0 flat out"/>
+  <arg name="sync" default="true" doc="sync mode (docs/simulator.md): the simulator steps one control period only
+       when every node of the loop has answered the last, so a run is the same on any machine, as fast as it can
+       go; false: the simulator runs on the wall clock x rate_factor and the nodes answer when they run"/>
+  <arg name="rate_factor" default="$(eval 0.0 if sync and not rviz else 1.0)" doc="simulator speed: 1 real time,
+       k times, 0 flat out (sync mode: an upper bound; default flat out, real time with rviz)"/>
+  <arg name="sync_timeout" default="10.0" doc="[s] wall: sync mode gives up (naming the node it waits for) when a
+       period's answers do not come within this"/>
   <arg name="odometry_noise" default="false"/>
   <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar (not with
        safety:=true: the safety layer then holds every robot, its sonar being stale)"/>
@@ -61,8 +67,12 @@
        (default keep_slots)"/>
   <!-- Fails at parse time with "... is not in list" for any other mode. -->
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
+  <!-- Sync mode covers the simulator, broadcaster, sequencer, controllers and safety layers; fails at parse time
+       ("... is not in list") for the combinations it does not cover yet. -->
+  <arg name="sync_is_valid" value="$(eval 0 if not sync or not (link or supervisor or pose_source != 'ground_truth') else ['-'].index('sync:=true does not cover link:=true, supervisor:=true or pose_source:=tf yet: pass sync:=false'))"/>
 
   <param name="/use_sim_time" value="true"/>
+  <param name="/formation/sync" value="$(arg sync)"/>
   <param if="$(eval design == '')" name="/formation/design_yaml"
          command="rosrun observer_design design_formation $(arg spec) -o -"/>
   <param unless="$(eval design == '')" name="/formation/design_yaml" textfile="$(arg design)"/>
@@ -124,14 +134,37 @@
       - {topic: /platoon/state_sent, fixed: $(arg wait_link)}
       - {topic: /tf, fixed: $(arg wait_tf)}
   </rosparam>
-  <include file="$(find amigobot_sim)/launch/amigobot_sim.launch">
-    <arg name="scenario" value="$(arg spec)"/>
-    <arg name="rate_factor" value="$(arg rate_factor)"/>
-    <arg name="odometry_noise" value="$(arg odometry_noise)"/>
-    <arg name="sonar_rate" value="$(arg sonar_rate)"/>
-    <arg name="seed" value="$(arg seed)"/>
-    <arg name="world" value="$(arg world)"/>
-  </include>
+  <!-- Sync mode: who answers every period (docs/simulator.md, Sync mode). -->
+  <arg name="sync_controller_nodes" value="$(eval '&quot;/{robot}/observer_controller/sync&quot;' if decentralized else '&quot;/centralized_controller/sync&quot;')"/>
+  <arg name="sync_layer_nodes" value="$(eval ', &quot;/{robot}/safety_layer/sync&quot;' if safety else '')"/>
+  <arg name="sync_period" value="$(eval 1.0 / float(rate))"/>
+  <rosparam if="$(arg sync)" ns="/amigobot_sim" subst_value="true">
+    sync: true
+    sync_period: $(arg sync_period)
+    sync_timeout: $(arg sync_timeout)
+    sync_nodes: ["/platoon_broadcaster/sync", "/formation_sequencer/sync", $(arg sync_controller_nodes)$(arg sync_layer_nodes)]
+  </rosparam>
+  <!-- Sync mode: the simulator is a nodelet in the controllers' manager, so that the loop's messages pass as
+       pointers (no serialisation, no TCP); on the wall clock it is a node of its own, as before. -->
+  <node if="$(arg sync)" pkg="nodelet" type="nodelet" name="amigobot_sim" output="screen" required="true"
+        args="load amigobot_sim/Simulator $(arg manager) --no-bond">
+    <param name="scenario" value="$(arg spec)"/>
+    <param name="rate_factor" value="$(arg rate_factor)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="odometry_noise" value="$(arg odometry_noise)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="sonar_rate" value="$(arg sonar_rate)"/>
+  </node>
+  <group unless="$(arg sync)">
+    <include file="$(find amigobot_sim)/launch/amigobot_sim.launch">
+      <arg name="scenario" value="$(arg spec)"/>
+      <arg name="rate_factor" value="$(arg rate_factor)"/>
+      <arg name="odometry_noise" value="$(arg odometry_noise)"/>
+      <arg name="sonar_rate" value="$(arg sonar_rate)"/>
+      <arg name="seed" value="$(arg seed)"/>
+      <arg name="world" value="$(arg world)"/>
+    </include>
+  </group>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
     <param name="num_worker_threads" value="2"/>
@@ -142,6 +175,7 @@
     <param name="timeout" value="$(arg timeout)"/>
     <param name="pose_source" value="$(arg pose_source)"/>
     <param name="state_topic" value="$(eval '/platoon/state_sent' if link_on_broadcast else broadcast_topic)"/>
+    <param unless="$(arg decentralized)" name="sync_controllers" value="/centralized_controller/sync"/>
   </node>
   <!-- The broadcast's link: its own process, as a radio between the central machine and the robots. -->
   <node if="$(arg link_on_broadcast)" pkg="formation_control" type="link_emulator" name="link" ns="/platoon"

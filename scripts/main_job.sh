@@ -45,9 +45,11 @@ else
   set -u
 fi
 
-# The runs: scenario, mode, simulated seconds. The simulator runs at rate_factor times real time, as
-# formation_control's system rostests do (the controllers keep up with 10 on this 2-core machine).
-rate_factor="${MAIN_JOB_RATE_FACTOR:-10}"
+# The runs: scenario, mode, simulated seconds. They run in sync mode (docs/simulator.md), flat out, as
+# formation_control's system rostests do; the drop-out run (the supervisor is not in sync mode yet) runs on the
+# wall clock at wall_rate_factor times real time (the controllers keep up with 10 on this 2-core machine).
+rate_factor="${MAIN_JOB_RATE_FACTOR:-0}"
+wall_rate_factor=10
 if $short; then
   runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70"
         "room_track3 decentralized 60")
@@ -126,7 +128,7 @@ print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["rob
   # One launch: the simulator holds the clock at 0 until the recorder and every controller listen, and the
   # recorder (required) ends the launch after `duration` s of sim time.
   roslaunch -p "$port" launch/main_job.launch spec:="$REPO_ROOT/scenarios/$s.yaml" \
-    design:="$results/designs/$s.design.yaml" mode:="$mode" rate_factor:="$rate_factor" marker_radius:="$marker_radius" \
+    design:="$results/designs/$s.design.yaml" mode:="$mode" marker_radius:="$marker_radius" \
     bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" "$@" > "$results/logs/$name.log" 2>&1 &
   launch_pids=($!)
   wait "${launch_pids[0]}" || true   # roslaunch ends when the required recorder does, or when a node fails
@@ -137,12 +139,13 @@ print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["rob
 }
 for r in "${runs[@]}"; do
   read -r s mode duration <<< "$r"
-  progress "$s $mode: simulating $duration s at ${rate_factor}x ..."
-  simulate "${s}_${mode}" "$s" "$mode" "$duration"
+  progress "$s $mode: simulating $duration s in sync mode ..."
+  simulate "${s}_${mode}" "$s" "$mode" "$duration" sync:=true rate_factor:="$rate_factor"
 done
 read -r s mode duration <<< "$dropout_run"
-progress "$s $mode with the supervisor, robot3 failing and rejoining: simulating $duration s at ${rate_factor}x ..."
-simulate "dropout_${s}_${mode}" "$s" "$mode" "$duration" supervisor:=true failures:="$dropout_failures"
+progress "$s $mode with the supervisor, robot3 failing and rejoining: simulating $duration s at ${wall_rate_factor}x ..."
+simulate "dropout_${s}_${mode}" "$s" "$mode" "$duration" supervisor:=true failures:="$dropout_failures" sync:=false \
+  rate_factor:="$wall_rate_factor"
 
 progress "figures and summary from the bags (scripts/make_figures.py) ..."
 run_flags=()
@@ -155,7 +158,7 @@ done
 short_flag=()
 $short && short_flag=(--short)
 /usr/bin/python3 scripts/make_figures.py --results "$results" "${run_flags[@]}" "${captures[@]}" \
-  --dropout "$(tr ' ' ':' <<< "$dropout_run")" --rate-factor "$rate_factor" "${short_flag[@]}"
+  --dropout "$(tr ' ' ':' <<< "$dropout_run")" --rate-factor "$wall_rate_factor" "${short_flag[@]}"
 
 if $rviz; then
   for r in "${runs[@]}"; do

@@ -585,7 +585,7 @@ def summary_rows(m):
 def write_summary(path, runs, metrics, designs, figures, captures, args, dropout=None):
     lines = ["# Main job results", "",
              "Simulated formations (amigobot_sim, ground-truth poses for the broadcaster, no odometry noise, "
-             "rate factor %s), judged from ground truth as the system rostests do: formation error = max(|h|, "
+             "sync mode, deterministic: docs/simulator.md; the drop-out run on the wall clock at rate factor %s), judged from ground truth as the system rostests do: formation error = max(|h|, "
              "|theta_bar|) with the active shape, tolerance %.2f m/rad. Times are simulated seconds: since the first "
              "controller command for the paper's example (its plots start there), on the schedule's clock (sim time) "
              "for scenarios with schedule events; convergence times count from each event (from the first command "

@@ -77,6 +77,7 @@ target_compile_options(${PROJECT_NAME}_core PRIVATE ${OWN_WARNINGS})
 add_library(${PROJECT_NAME}_ros
   src/ros/simulator_nodelet.cpp
   src/ros/simulator_ros.cpp
+  src/ros/sync_stepping.cpp
 )
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})

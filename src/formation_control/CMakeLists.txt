@@ -47,6 +47,7 @@ target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
 add_library(${PROJECT_NAME}_ros
   src/ros/centralized_controller_ros.cpp
   src/ros/common.cpp
+  src/ros/sync_port.cpp
   src/ros/formation_sequencer.cpp
   src/ros/link_emulator.cpp
   src/ros/nodelets.cpp
@@ -193,12 +194,6 @@ if(CATKIN_ENABLE_TESTING)
         if(spec STREQUAL "room_track3" AND mode STREQUAL "decentralized")
           set(fc_observer_args max_observer_error:=0.02)
         endif()
-        # The room tracks' corners leave the least margin (room_track3: 0.02-0.045 of 0.05; room_track5's line
-        # crosses them with its inner robot at 0.04 m/s): at 5x real time a stall of the loaded machine costs half
-        # the sim time it costs at 10x (one such stall failed a CI run).
-        if(spec STREQUAL "room_track3" OR spec STREQUAL "room_track5")
-          list(APPEND fc_observer_args rate_factor:=5)
-        endif()
         add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode} ${fc_observer_args}
                     DEPENDENCIES formation_checker)
       endforeach()
@@ -207,6 +202,10 @@ if(CATKIN_ENABLE_TESTING)
     # sides, must collide, which shows that the layer is what keeps them apart.
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=cross3 mode:=decentralized safety:=false
                 expect_collision:=true DEPENDENCIES formation_checker)
+    # Sync mode: two runs of a spec, one beside two busy loops, give the same ground truth to 1e-9.
+    catkin_run_tests_target("python" "sync_determinism" "rosunit-test_sync_determinism.xml"
+      COMMAND "/usr/bin/python3 ${FC_SYSTEM_TEST_DIR}/sync/test_sync_determinism.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_sync_determinism.xml"
+      DEPENDENCIES design_formation)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_tf_noise.test DEPENDENCIES formation_checker)
     add_rostest(${FC_SYSTEM_TEST_DIR}/formation_stale.test DEPENDENCIES formation_checker)
     # Over a lossy wireless link (50 ms mean delay, 20 ms jitter, 10 % loss on /platoon/state and every cmd_vel):

@@ -25,6 +25,7 @@ add_library(${PROJECT_NAME}
   src/design_reader.cpp
   src/design_writer.cpp
   src/number_format.cpp
+  src/sync.cpp
   src/track.cpp
   src/types.cpp
   src/yaml_text.cpp
@@ -47,7 +48,7 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_${PROJECT_NAME} test/test_main.cpp test/test_design_file.cpp test/test_number_format.cpp
-    test/test_track.cpp)
+    test/test_sync.cpp test/test_track.cpp)
   target_link_libraries(test_${PROJECT_NAME} ${PROJECT_NAME})
   target_compile_options(test_${PROJECT_NAME} PRIVATE ${FD_WARNINGS})
 endif()

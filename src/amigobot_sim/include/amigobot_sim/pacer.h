@@ -5,8 +5,10 @@
 #define AMIGOBOT_SIM_PACER_H
 
 #include <atomic>
+#include <condition_variable>
 #include <functional>
 #include <mutex>
+#include <string>
 #include <thread>
 
 namespace amigobot_sim
@@ -54,8 +56,25 @@ public:
     std::function<bool()> before_start;
   };
 
+  /// Sync mode (docs/simulator.md): a period is stepped only when every node has answered the one before.
+  struct SyncHooks
+  {
+    /// True when the answers for the period just published are all in; else `missing` says what is awaited.
+    /// Called with the lock held.
+    std::function<bool(std::string* missing)> period_answered;
+    /// Steps one period, publishes its messages and the simulator's own answer; called with the lock held.
+    std::function<void()> step_period;
+    /// The answers did not come within `timeout` [s] of wall time; called once, without the lock, then the
+    /// thread ends.
+    std::function<void(const std::string& missing)> on_timeout;
+    double period = 0.05;  ///< [s] of simulated time
+    double timeout = 10.0;  ///< [s] wall
+  };
+
   /// step_s: physics step [s]; rate_factor: 1 real time, k faster, 0 as fast as possible.
   Pacer(StepLock& lock, double step_s, double rate_factor, Hooks hooks);
+  /// Sync mode; rate_factor > 0 caps it at rate_factor x real time.
+  Pacer(StepLock& lock, double step_s, double rate_factor, Hooks hooks, SyncHooks sync);
   ~Pacer();
   Pacer(const Pacer&) = delete;
   Pacer& operator=(const Pacer&) = delete;
@@ -64,16 +83,22 @@ public:
   /// Stops and joins the thread (also during before_start, which must watch running()).
   void stop();
   bool running() const { return running_.load(); }
+  /// Sync mode: an answer or a command arrived (call after releasing the lock); the thread looks again.
+  void notify() { answered_.notify_one(); }
 
 private:
   void run();
   void runFlatOut();
   void runPaced();
+  void runSync();
 
   StepLock& lock_;
   double step_s_;
   double rate_factor_;
   Hooks hooks_;
+  bool sync_mode_{false};
+  SyncHooks sync_;
+  std::condition_variable answered_;
   std::atomic<bool> running_{false};
   std::thread thread_;
 };

@@ -19,6 +19,12 @@ struct SimOptions
   std::string world_file;     ///< empty: no obstacles
   double rate_factor{1.0};    ///< 1 real time, k times faster, 0 as fast as possible
   bool lockstep{false};       ///< advance only through the ~step service
+  /// Sync mode (docs/simulator.md): advance one period only when every node of sync_nodes has answered the last.
+  bool sync{false};
+  double sync_period{0.05};   ///< [s] of simulated time per period (the control period); a whole number of steps
+  double sync_timeout{10.0};  ///< [s] wall time to wait for one period's answers before giving up (exit 1)
+  /// Answer topics that must answer every period; "{robot}" in one stands for each robot of the world.
+  std::vector<std::string> sync_nodes;
   double publish_rate{50.0};  ///< odom/tf/ground_truth [Hz of simulated time]
   double seed{1.0};           ///< read as a number; must be an integer >= 0 (copied to simulator.seed)
   double sonar_beam_width_deg{30.0};
@@ -35,6 +41,10 @@ struct SimOptions
   /// Physics steps between odom/tf/ground_truth messages, and between diagnostics (1 Hz simulated).
   uint64_t publishEvery() const;
   uint64_t diagnosticsEvery() const;
+  /// Physics steps per sync period.
+  uint64_t stepsPerPeriod() const;
+  /// sync_nodes with "{robot}" expanded for each of `robots`, in order, duplicates dropped.
+  std::vector<std::string> expandSyncNodes(const std::vector<std::string>& robots) const;
 };
 
 }  // namespace amigobot_sim

@@ -1,5 +1,6 @@
 #include "amigobot_sim/pacer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <utility>
 
@@ -7,6 +8,11 @@ namespace amigobot_sim
 {
 Pacer::Pacer(StepLock& lock, double step_s, double rate_factor, Hooks hooks)
   : lock_(lock), step_s_(step_s), rate_factor_(rate_factor), hooks_(std::move(hooks))
+{}
+
+Pacer::Pacer(StepLock& lock, double step_s, double rate_factor, Hooks hooks, SyncHooks sync)
+  : lock_(lock), step_s_(step_s), rate_factor_(rate_factor), hooks_(std::move(hooks)), sync_mode_(true),
+    sync_(std::move(sync))
 {}
 
 Pacer::~Pacer()
@@ -27,6 +33,7 @@ void Pacer::start()
 void Pacer::stop()
 {
   running_ = false;
+  answered_.notify_all();
   if (thread_.joinable())
   {
     thread_.join();
@@ -39,7 +46,11 @@ void Pacer::run()
   {
     return;
   }
-  if (rate_factor_ <= 0.0)
+  if (sync_mode_)
+  {
+    runSync();
+  }
+  else if (rate_factor_ <= 0.0)
   {
     runFlatOut();
   }
@@ -95,6 +106,52 @@ void Pacer::runPaced()
     const auto due = wall_anchor + std::chrono::duration_cast<Clock::duration>(
                                        std::chrono::duration<double>((next - sim_anchor) / rate_factor_));
     std::this_thread::sleep_until(due);
+  }
+}
+
+}  // namespace amigobot_sim
+
+namespace amigobot_sim
+{
+void Pacer::runSync()
+{
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point wall_anchor = Clock::now();
+  std::unique_lock<std::mutex> guard(lock_.mutex());
+  const double sim_anchor = hooks_.sim_time();
+  const auto poll = std::chrono::milliseconds(100);  // keep_running() is looked at this often while waiting
+  while (running_ && hooks_.keep_running())
+  {
+    std::string missing;
+    const Clock::time_point deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sync_.timeout));
+    while (!sync_.period_answered(&missing))
+    {
+      if (!running_ || !hooks_.keep_running())
+      {
+        return;
+      }
+      const Clock::time_point now = Clock::now();
+      if (now >= deadline)
+      {
+        guard.unlock();
+        sync_.on_timeout(missing);
+        running_ = false;
+        return;
+      }
+      answered_.wait_until(guard, std::min(deadline, now + poll));
+    }
+    if (rate_factor_ > 0.0)
+    {
+      // The cap only delays a period; what is computed never depends on the wall clock.
+      const double next = hooks_.sim_time() + sync_.period;
+      const auto due = wall_anchor + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>((next - sim_anchor) / rate_factor_));
+      guard.unlock();
+      std::this_thread::sleep_until(due);
+      guard.lock();
+    }
+    sync_.step_period();
   }
 }
 

@@ -36,6 +36,35 @@ std::string SimOptions::validate() const
     out << "start_paused = true is invalid with lockstep = true: in lock-step mode the ~step caller decides when "
            "time starts\n";
   }
+  if (sync && lockstep)
+  {
+    out << "sync = true is invalid with lockstep = true: choose one way of advancing time\n";
+  }
+  if (sync)
+  {
+    const double steps = sync_period / simulator.step;
+    if (!(sync_period > 0.0) || !std::isfinite(sync_period) || std::abs(steps - std::round(steps)) > 1e-9 * steps)
+    {
+      out << "sync_period = " << sync_period << " is invalid: must be a positive whole number of steps (step = "
+          << simulator.step << " s)\n";
+    }
+    if (!(sync_timeout > 0.0) || !std::isfinite(sync_timeout))
+    {
+      out << "sync_timeout = " << sync_timeout << " is invalid: must be > 0 s (wall time)\n";
+    }
+    if (sync_nodes.empty())
+    {
+      out << "sync_nodes = [] is invalid with sync = true: name the answer topics of the nodes in the loop (e.g. "
+             "/platoon_broadcaster/sync, /{robot}/safety_layer/sync)\n";
+    }
+    for (const std::string& node : sync_nodes)
+    {
+      if (node.empty() || node.front() != '/')
+      {
+        out << "sync_nodes/'" << node << "' is invalid: must be a global topic name (starting with '/')\n";
+      }
+    }
+  }
   if (!(start.start_timeout >= 0.0) || !std::isfinite(start.start_timeout))
   {
     out << "start_timeout = " << start.start_timeout << " is invalid: must be >= 0 s (0 = wait forever)\n";
@@ -92,6 +121,37 @@ void SimOptions::applyDerived()
 uint64_t SimOptions::publishEvery() const
 {
   return std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(1.0 / (publish_rate * simulator.step))));
+}
+
+uint64_t SimOptions::stepsPerPeriod() const
+{
+  return std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(sync_period / simulator.step)));
+}
+
+std::vector<std::string> SimOptions::expandSyncNodes(const std::vector<std::string>& robots) const
+{
+  std::vector<std::string> topics;
+  auto add = [&topics](const std::string& topic) {
+    if (std::find(topics.begin(), topics.end(), topic) == topics.end())
+    {
+      topics.push_back(topic);
+    }
+  };
+  const std::string placeholder = "{robot}";
+  for (const std::string& node : sync_nodes)
+  {
+    const auto at = node.find(placeholder);
+    if (at == std::string::npos)
+    {
+      add(node);
+      continue;
+    }
+    for (const std::string& robot : robots)
+    {
+      add(node.substr(0, at) + robot + node.substr(at + placeholder.size()));
+    }
+  }
+  return topics;
 }
 
 uint64_t SimOptions::diagnosticsEvery() const

@@ -30,6 +30,7 @@ private:
       NODELET_FATAL("amigobot_sim: %s; the simulator is not started", error.c_str());
       return;
     }
+    simulator->exitOnFailure();
     simulator_ = std::move(simulator);
     simulator_->start();
   }

@@ -103,6 +103,29 @@ public:
     }
     value = static_cast<std::string>(raw);
   }
+  void texts(const std::string& name, std::vector<std::string>& value)
+  {
+    XmlRpc::XmlRpcValue raw;
+    if (!pnh_.getParam(name, raw))
+    {
+      return;
+    }
+    std::vector<std::string> read;
+    for (int i = 0; raw.getType() == XmlRpc::XmlRpcValue::TypeArray && i < raw.size(); ++i)
+    {
+      if (raw[i].getType() != XmlRpc::XmlRpcValue::TypeString)
+      {
+        break;
+      }
+      read.push_back(static_cast<std::string>(raw[i]));
+    }
+    if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray || static_cast<int>(read.size()) != raw.size())
+    {
+      fail(name, "must be a list of strings");
+      return;
+    }
+    value = read;
+  }
   void fail(const std::string& name, const std::string& rule)
   {
     errors_ << "parameter " << resolve(name) << " " << rule << "\n";
@@ -473,6 +496,10 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
   params.number("sonar_noise_std", config.sonar.range_noise_std);
   params.boolean("sonar_sequential", config.sonar.sequential);
   params.boolean("lockstep", options.lockstep);
+  params.boolean("sync", options.sync);
+  params.number("sync_period", options.sync_period);
+  params.number("sync_timeout", options.sync_timeout);
+  params.texts("sync_nodes", options.sync_nodes);
   params.boolean("motors_enabled", config.motors_enabled);
   params.text("world", options.world_file);
   // An explicit (non-empty) ~world overrides the spec's scenario.world.
@@ -600,11 +627,13 @@ void SimulatorRos::advertise()
     RobotIo& io = io_[i];
     io.name = sim_->spec(i).name;
     ros::NodeHandle robot_nh(nh_, io.name);
-    io.odom = advertiseCounted<nav_msgs::Odometry>(robot_nh, "odom", 10);
-    io.ground_truth = advertiseCounted<nav_msgs::Odometry>(robot_nh, "ground_truth", 10);
+    // Flat out in sync mode a recorder or a checker (not in the loop) may lag: deep queues, so that it loses nothing.
+    const uint32_t queue = options_.sync ? 1000 : 10;
+    io.odom = advertiseCounted<nav_msgs::Odometry>(robot_nh, "odom", queue);
+    io.ground_truth = advertiseCounted<nav_msgs::Odometry>(robot_nh, "ground_truth", queue);
     for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
     {
-      io.sonar[k] = advertiseCounted<sensor_msgs::Range>(robot_nh, "sonar/" + std::to_string(k), 10);
+      io.sonar[k] = advertiseCounted<sensor_msgs::Range>(robot_nh, "sonar/" + std::to_string(k), queue);
       sensor_msgs::Range& range = io.range_msgs[k];
       range.header.frame_id = io.name + "/sonar_" + std::to_string(k);
       range.radiation_type = sensor_msgs::Range::ULTRASOUND;
@@ -612,6 +641,10 @@ void SimulatorRos::advertise()
       range.min_range = static_cast<float>(config.sonar.min_range);
       range.max_range = static_cast<float>(config.sonar.max_range);
     }
+    io.odom_key = io.odom.pub.getTopic();
+    io.ground_truth_key = io.ground_truth.pub.getTopic();
+    io.sonar_key = robot_nh.resolveName("sonar");
+    io.cmd_vel_key = robot_nh.resolveName("cmd_vel");
     io.cmd_vel = robot_nh.subscribe<geometry_msgs::Twist>(
         "cmd_vel", 10, [this, i](const geometry_msgs::Twist::ConstPtr& msg) { onCommand(i, msg); }, ros::VoidConstPtr(),
         ros::TransportHints().tcpNoDelay());
@@ -634,6 +667,10 @@ void SimulatorRos::advertise()
   step_srv_ = pnh_.advertiseService("step", &SimulatorRos::onStep, this);
   fail_robot_srv_ = pnh_.advertiseService("fail_robot", &SimulatorRos::onFailRobot, this);
   revive_robot_srv_ = pnh_.advertiseService("revive_robot", &SimulatorRos::onReviveRobot, this);
+  if (options_.sync)
+  {
+    setUpSync();
+  }
 }
 
 namespace
@@ -861,13 +898,20 @@ void SimulatorRos::publishMap()
 
 void SimulatorRos::onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr& msg)
 {
-  StepLock::CallbackLock lock(lock_);
-  if (!sim_->setCommand(robot, msg->linear.x, msg->angular.z))
   {
-    ROS_ERROR_THROTTLE(1.0,
-                       "amigobot_sim: %s: rejected cmd_vel with a non-finite value (linear.x %f, angular.z %f);"
-                       " stopping the robot",
-                       io_[robot].name.c_str(), msg->linear.x, msg->angular.z);
+    StepLock::CallbackLock lock(lock_);
+    if (!sim_->setCommand(robot, msg->linear.x, msg->angular.z))
+    {
+      ROS_ERROR_THROTTLE(1.0,
+                         "amigobot_sim: %s: rejected cmd_vel with a non-finite value (linear.x %f, angular.z %f);"
+                         " stopping the robot",
+                         io_[robot].name.c_str(), msg->linear.x, msg->angular.z);
+    }
+    sync_gate_.onMessage(io_[robot].cmd_vel_key);
+  }
+  if (options_.sync && pacer_)
+  {
+    pacer_->notify();
   }
 }
 
@@ -882,7 +926,21 @@ void SimulatorRos::start()
   hooks.step = [this] { stepAndPublish(); };
   hooks.keep_running = [] { return ros::ok(); };
   hooks.before_start = [this] { return waitForStart(); };
-  pacer_ = std::make_unique<Pacer>(lock_, sim_->config().step, options_.rate_factor, std::move(hooks));
+  if (options_.sync)
+  {
+    Pacer::SyncHooks sync;
+    sync.period_answered = [this](std::string* missing) { return periodAnswered(missing); };
+    sync.step_period = [this] { stepPeriod(); };
+    sync.on_timeout = [this](const std::string& missing) { onSyncTimeout(missing); };
+    sync.period = options_.sync_period;
+    sync.timeout = options_.sync_timeout;
+    pacer_ = std::make_unique<Pacer>(lock_, sim_->config().step, options_.rate_factor, std::move(hooks),
+                                     std::move(sync));
+  }
+  else
+  {
+    pacer_ = std::make_unique<Pacer>(lock_, sim_->config().step, options_.rate_factor, std::move(hooks));
+  }
   pacer_->start();
 }
 
@@ -983,6 +1041,10 @@ bool SimulatorRos::waitForStart()
   rtf_wall_start_ = Clock::now();
   rtf_sim_start_ = sim_->time();
   publishStates();  // the initial state, stamped with the start time, before the first step
+  if (options_.sync)
+  {
+    publishSyncAnswer();  // period 0: the initial state
+  }
   return true;
 }
 
@@ -1107,9 +1169,9 @@ void SimulatorRos::stepAndPublish()
   sim_->step();
   const auto t1 = Clock::now();
   publishClock();
-  if (sim_->stepCount() % publish_every_ == 0)
+  if (!options_.sync && sim_->stepCount() % publish_every_ == 0)
   {
-    publishStates();
+    publishStates();  // in sync mode at the end of each period instead (stepPeriod)
   }
   for (const SonarReading& reading : sim_->lastSonarReadings())
   {
@@ -1123,6 +1185,7 @@ void SimulatorRos::stepAndPublish()
     msg.range = std::isfinite(reading.range) ? static_cast<float>(reading.range) :
                                                std::numeric_limits<float>::infinity();  // REP 117: no echo
     io.sonar[reading.transducer].pub.publish(msg);
+    ++io.sonar_sent;
   }
   if (!sim_->lastCollisions().empty())
   {
@@ -1172,6 +1235,7 @@ void SimulatorRos::publishStates()
     if (io.odom.wanted())
     {
       io.odom.pub.publish(odom);
+      ++io.odom_sent;
     }
 
     nav_msgs::Odometry& truth = io.ground_truth_msg;
@@ -1184,6 +1248,7 @@ void SimulatorRos::publishStates()
     if (io.ground_truth.wanted())
     {
       io.ground_truth.pub.publish(truth);
+      ++io.ground_truth_sent;
     }
 
     geometry_msgs::TransformStamped& t = transforms_.transforms[i];

@@ -136,6 +136,11 @@ int main(int argc, char** argv)
       {
         ros::param::set(name + "/command_topic", command_topic);
       }
+      if (!controllers && !(safety_params.valid() && safety_params.hasMember("sync_controller")))
+      {
+        // Sync mode: without observer controllers the demands come from the centralised baseline.
+        ros::param::set(name + "/sync_controller", std::string("/centralized_controller/sync"));
+      }
       if (!load_one(name, "formation_control/SafetyLayer"))
       {
         return 1;

@@ -1,6 +1,7 @@
 #include "formation_control/ros/centralized_controller_ros.h"
 
 #include "formation_control/ObserverState.h"
+#include "formation_control/parameter_rules.h"
 #include "formation_control/ros/common.h"
 
 #include <geometry_msgs/Twist.h>
@@ -27,6 +28,9 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
     params.fail("command_latency", "must be >= 0 [s], got " + std::to_string(command_latency_));
   }
   compensate_broadcast_age_ = params.boolean("compensate_broadcast_age", false);
+  sync_ = std::make_unique<SyncPort>(params, pnh);
+  const std::string sync_broadcaster = params.text("sync_broadcaster", "/platoon_broadcaster/sync");
+  const std::string sync_layers = params.text("sync_layers", "/{robot}/safety_layer/sync");
   params.throwIfAnyProblem();
   if (design_.scenario.track)
   {
@@ -37,12 +41,13 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   useDesign(design_);
   for (const auto& robot : team_)
   {
-    cmd_pubs_.push_back(nh.advertise<geometry_msgs::Twist>(robot + "/" + command_topic, 1));
-    state_pubs_.push_back(nh.advertise<ObserverState>(robot + "/observer_state", 10));
+    cmd_pubs_.push_back(nh.advertise<geometry_msgs::Twist>(robot + "/" + command_topic, sync_->queueSize(1)));
+    state_pubs_.push_back(nh.advertise<ObserverState>(robot + "/observer_state", sync_->queueSize(10)));
   }
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   for (int t = 0; !applied_topic.empty() && t < static_cast<int>(team_.size()); ++t)
   {
+    applied_keys_.push_back(nh.resolveName(team_[t] + "/" + applied_topic));
     // The limiter's reference is what the robot's safety layer applied.
     applied_subs_.push_back(nh.subscribe<geometry_msgs::Twist>(
         team_[t] + "/" + applied_topic, 10,
@@ -52,13 +57,30 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
           {
             controller_->resetApplied(i, {m->linear.x, m->angular.z});
           }
+          sync_->received(applied_keys_[t]);
         },
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
   }
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &CentralizedControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());
   design_sub_ = nh.subscribe(design_topic, 1, &CentralizedControllerRos::onDesign, this);
-  watchdog_ = nh.createTimer(ros::Duration(period_), &CentralizedControllerRos::onWatchdog, this);
+  platoon_key_ = platoon_sub_.getTopic();
+  if (!sync_->enabled())
+  {
+    watchdog_ = nh.createTimer(ros::Duration(period_), &CentralizedControllerRos::onWatchdog, this);
+  }
+  else
+  {
+    sync_->addProducer(sync_->simulatorTopic());
+    sync_->addProducer(sync_broadcaster);
+    sync_->addInput(platoon_key_);
+    for (std::size_t t = 0; t < applied_keys_.size(); ++t)
+    {
+      sync_->addProducer(expandTopicPattern(sync_layers, team_[t]), 0, false, 1);
+      sync_->addInput(applied_keys_[t]);
+    }
+    sync_->start(nh, "", [this] { onSyncChange(); });
+  }
   ROS_INFO_STREAM("centralized_controller: design '" << design_.name << "', " << design_.robotCount()
                                                      << " robots, u = F S, timeout " << timeout_ << " s");
 }
@@ -89,7 +111,61 @@ void CentralizedControllerRos::onDesign(const DesignUpdate::ConstPtr& msg)
                                                             << " robots: " << msg->reason << ")");
 }
 
+ros::Time CentralizedControllerRos::now() const
+{
+  return sync_->enabled() ? sync_now_ : ros::Time::now();
+}
+
+void CentralizedControllerRos::onSyncChange()
+{
+  while (true)
+  {
+    if (!sync_commands_answered_)
+    {
+      if (!sync_->ready(0))
+      {
+        return;
+      }
+      sync_now_ = sync_->stamp();
+      std::vector<PlatoonState::ConstPtr> broadcasts;
+      broadcasts.swap(pending_broadcasts_);
+      for (const auto& msg : broadcasts)
+      {
+        handlePlatoon(msg);
+      }
+      if (broadcasts.empty())
+      {
+        watchdog();
+      }
+      if (applied_keys_.empty())
+      {
+        sync_->answer();
+        continue;
+      }
+      sync_->answer(false);
+      sync_commands_answered_ = true;
+    }
+    if (!sync_->ready(1))
+    {
+      return;  // the layers' answers; what they applied is taken as it comes
+    }
+    sync_commands_answered_ = false;
+    sync_->answer();
+  }
+}
+
 void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
+{
+  if (sync_->enabled())
+  {
+    pending_broadcasts_.push_back(msg);
+    sync_->receivedId(platoon_key_, msg->sequence);
+    return;
+  }
+  handlePlatoon(msg);
+}
+
+void CentralizedControllerRos::handlePlatoon(const PlatoonState::ConstPtr& msg)
 {
   const DesignSwitch::Step next = design_switch_.onBroadcast(msg->design_version);
   if (next.kind == DesignSwitch::Step::Kind::WAITING)
@@ -105,7 +181,7 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
                                                                           << design_.robotCount() << " robots)");
   }
   const PlatoonBroadcast broadcast = fromMessage(*msg);
-  const BroadcastDecision decision = tracker_->offer(broadcast, ros::Time::now().toSec());
+  const BroadcastDecision decision = tracker_->offer(broadcast, now().toSec());
   if (decision.action == BroadcastDecision::Action::STOP)
   {
     stop(decision.reason);
@@ -131,7 +207,7 @@ void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
     // from: the feed-forward is then taken that far ahead of each robot's slot (its own arc length is not in the
     // broadcast), so a delayed command still turns where the lane turns.
     const double ahead = (command_latency_ > 0.0 || compensate_broadcast_age_) && track_ ?
-                             design_.nominal_speed * (ros::Time::now().toSec() - broadcast.stamp + command_latency_) :
+                             design_.nominal_speed * (now().toSec() - broadcast.stamp + command_latency_) :
                              0.0;  // [m]
     const Matrix& offsets = design_.shapeOffsets(broadcast.shape);
     for (int i = 0; i < design_.robotCount(); ++i)
@@ -164,14 +240,17 @@ void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector
     {
       // Not in the design in force: told to stand still, its state says so (a heartbeat of the baseline).
       cmd_pubs_[t].publish(geometry_msgs::Twist());
+      sync_->published(cmd_pubs_[t].getTopic());
       state->status = "not in design version " + std::to_string(design_switch_.version());
       state_pubs_[t].publish(state);
+      sync_->published(state_pubs_[t].getTopic());
       continue;
     }
     geometry_msgs::Twist cmd;
     cmd.linear.x = steps[i].applied.linear;
     cmd.angular.z = steps[i].applied.angular;
     cmd_pubs_[t].publish(cmd);
+    sync_->published(cmd_pubs_[t].getTopic());
     state->running = running_;
     state->status = status_;
     if (running_)
@@ -185,8 +264,9 @@ void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector
     state->saturated = steps[i].saturated;
     state->event_id = event_id_;
     state_pubs_[t].publish(state);
+    sync_->published(state_pubs_[t].getTopic());
   }
-  if (announcer_.shouldAnnounce(running_, status_, ros::Time::now().toSec()))
+  if (announcer_.shouldAnnounce(running_, status_, now().toSec()))
   {
     publishDiagnostic(diagnostics_pub_, "formation_control: centralized controller", "platoon",
                       running_ ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR,
@@ -196,7 +276,12 @@ void CentralizedControllerRos::publish(const ros::Time& stamp, const std::vector
 
 void CentralizedControllerRos::onWatchdog(const ros::TimerEvent&)
 {
-  const ros::Time now = ros::Time::now();
+  watchdog();
+}
+
+void CentralizedControllerRos::watchdog()
+{
+  const ros::Time now = this->now();
   if (running_ && now.toSec() - tracker_->lastUsedStamp() > timeout_)
   {
     stop("broadcast stale: none for more than the timeout of " + std::to_string(timeout_) + " s");
@@ -216,7 +301,7 @@ void CentralizedControllerRos::stop(const std::string& why)
   running_ = false;
   status_ = why;
   tracker_->reset();  // the next valid broadcast starts a new run
-  publish(ros::Time::now(), std::vector<ControllerStep>(design_.robotCount()), Vector());
+  publish(now(), std::vector<ControllerStep>(design_.robotCount()), Vector());
 }
 
 }  // namespace formation_control

@@ -12,19 +12,44 @@ FormationSequencer::FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh) 
   ParameterReader params(pnh);
   const bool run_schedule = params.boolean("run_schedule", true);
   const std::string origin = params.choice("time_origin", ros::Time::isSimTime() ? "zero" : "start", {"zero", "start"});
+  sync_ = std::make_unique<SyncPort>(params, pnh);
   params.throwIfAnyProblem();
   origin_at_start_ = origin == "start";
   cursor_ = std::make_unique<ScheduleCursor>(run_schedule ? design_.scenario.schedule : std::vector<ScheduleEntry>());
   command_pub_ = nh.advertise<FormationCommand>("/platoon/command", 10, true);
   switch_srv_ = pnh.advertiseService("switch_formation", &FormationSequencer::onSwitch, this);
-  timer_ = nh.createTimer(ros::Duration(0.02), &FormationSequencer::onTimer, this);
+  if (sync_->enabled())
+  {
+    sync_->addProducer(sync_->simulatorTopic());
+    sync_->start(nh, "", [this] { onSyncChange(); });
+  }
+  else
+  {
+    timer_ = nh.createTimer(ros::Duration(0.02), &FormationSequencer::onTimer, this);
+  }
   ROS_INFO_STREAM("formation_sequencer: " << design_.scenario.schedule.size() << " schedule entries"
                                           << (run_schedule ? "" : " (not run)") << ", time origin " << origin);
 }
 
 void FormationSequencer::onTimer(const ros::TimerEvent&)
 {
-  const double now = ros::Time::now().toSec();
+  runSchedule(ros::Time::now().toSec());
+}
+
+void FormationSequencer::onSyncChange()
+{
+  while (sync_->ready())
+  {
+    // The commands due at t_k go out before the answer, so the broadcaster applies them in period k.
+    sync_now_ = sync_->stamp();
+    runSchedule(sync_now_.toSec());
+    sync_->publishedId(command_pub_.getTopic(), next_id_ - 1);
+    sync_->answer();
+  }
+}
+
+void FormationSequencer::runSchedule(double now)
+{
   if (!origin_set_)
   {
     time_origin_ = origin_at_start_ ? now : 0.0;
@@ -70,7 +95,7 @@ bool FormationSequencer::onSwitch(SwitchFormation::Request& request, SwitchForma
 void FormationSequencer::send(const FormationEvent& event, const std::string& origin)
 {
   FormationCommand command;
-  command.header.stamp = ros::Time::now();
+  command.header.stamp = sync_->enabled() ? sync_now_ : ros::Time::now();
   command.command_id = next_id_++;
   command.shape = event.shape;
   command.set_heading = event.has_heading;

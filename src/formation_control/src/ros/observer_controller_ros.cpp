@@ -37,6 +37,9 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   {
     params.fail("command_latency", "must be >= 0 [s], got " + std::to_string(command_latency_));
   }
+  sync_ = std::make_unique<SyncPort>(params, pnh);
+  const std::string sync_broadcaster = params.text("sync_broadcaster", "/platoon_broadcaster/sync");
+  const std::string sync_layer = params.text("sync_layer", "safety_layer/sync");
   params.throwIfAnyProblem();
   // Only this robot's block of the design is parsed (the reader says so when the robot is not in it).
   Design design;
@@ -55,8 +58,8 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
                                          << timeout_ << " s, heading from odom + " << map_frame_ << " -> "
                                          << odom_frame_);
 
-  cmd_pub_ = nh.advertise<geometry_msgs::Twist>(command_topic, 1);
-  state_pub_ = nh.advertise<ObserverState>("observer_state", 10);
+  cmd_pub_ = nh.advertise<geometry_msgs::Twist>(command_topic, sync_->queueSize(1));
+  state_pub_ = nh.advertise<ObserverState>("observer_state", sync_->queueSize(10));
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   odom_sub_ = nh.subscribe("odom", 5, &ObserverControllerRos::onOdom, this, ros::TransportHints().tcpNoDelay());
   tf_static_sub_ = nh.subscribe("/tf_static", 10, &ObserverControllerRos::onStaticTf, this);
@@ -68,7 +71,76 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &ObserverControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());
   design_sub_ = nh.subscribe(design_topic, 1, &ObserverControllerRos::onDesign, this);
-  watchdog_ = nh.createTimer(ros::Duration(period_), &ObserverControllerRos::onWatchdog, this);
+  odom_key_ = odom_sub_.getTopic();
+  platoon_key_ = platoon_sub_.getTopic();
+  if (!sync_->enabled())
+  {
+    watchdog_ = nh.createTimer(ros::Duration(period_), &ObserverControllerRos::onWatchdog, this);
+    return;
+  }
+  // Sync mode: the period's odometry (simulator) and broadcast (broadcaster) for the demand; with a safety layer,
+  // its answer and what it applied for the observer.
+  sync_->addProducer(sync_->simulatorTopic());
+  sync_->addProducer(sync_broadcaster);
+  sync_->addInput(odom_key_);
+  sync_->addInput(platoon_key_);
+  if (applied_sub_)
+  {
+    applied_key_ = applied_sub_.getTopic();
+    sync_->addProducer(nh.resolveName(sync_layer), 0, false, 1);
+    sync_->addInput(applied_key_);
+  }
+  sync_->start(nh, robot_, [this] { onSyncChange(); });
+}
+
+ros::Time ObserverControllerRos::now() const
+{
+  return sync_->enabled() ? sync_now_ : ros::Time::now();
+}
+
+void ObserverControllerRos::publishCommand(const geometry_msgs::Twist& cmd)
+{
+  cmd_pub_.publish(cmd);
+  sync_->published(cmd_pub_.getTopic());
+}
+
+void ObserverControllerRos::onSyncChange()
+{
+  while (true)
+  {
+    if (!sync_demand_answered_)
+    {
+      if (!sync_->ready(0))
+      {
+        return;
+      }
+      sync_now_ = sync_->stamp();
+      std::vector<PlatoonState::ConstPtr> broadcasts;
+      broadcasts.swap(pending_broadcasts_);
+      for (const auto& msg : broadcasts)
+      {
+        handlePlatoon(msg);
+      }
+      if (broadcasts.empty())
+      {
+        watchdog();  // what the timer does on the wall clock, once a period
+      }
+      if (!applied_sub_)
+      {
+        sync_->answer();
+        continue;
+      }
+      sync_->answer(false);  // the demand is out: the layer may answer
+      sync_demand_answered_ = true;
+    }
+    // What the layer applied was taken as it came (onApplied); the observer_state has gone out with it.
+    if (!sync_->ready(1))
+    {
+      return;
+    }
+    sync_demand_answered_ = false;
+    sync_->answer();
+  }
 }
 
 void ObserverControllerRos::useDesign(const Design& design)
@@ -122,7 +194,9 @@ void ObserverControllerRos::onStaticTf(const tf2_msgs::TFMessage::ConstPtr& msg)
 void ObserverControllerRos::onOdom(const nav_msgs::Odometry::ConstPtr& msg)
 {
   odom_ = msg;
-  last_odom_receipt_ = ros::Time::now();
+  // In sync mode the receipt is the message's own period: the same in every run.
+  last_odom_receipt_ = sync_->enabled() ? msg->header.stamp : ros::Time::now();
+  sync_->received(odom_key_);
 }
 
 bool ObserverControllerRos::mapHeading(double* theta)
@@ -138,7 +212,18 @@ bool ObserverControllerRos::mapHeading(double* theta)
 
 void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 {
-  const ros::Time now = ros::Time::now();
+  if (sync_->enabled())
+  {
+    pending_broadcasts_.push_back(msg);
+    sync_->receivedId(platoon_key_, msg->sequence);
+    return;
+  }
+  handlePlatoon(msg);
+}
+
+void ObserverControllerRos::handlePlatoon(const PlatoonState::ConstPtr& msg)
+{
+  const ros::Time now = this->now();
   const DesignSwitch::Step next = design_switch_.onBroadcast(msg->design_version);
   if (next.kind == DesignSwitch::Step::Kind::WAITING)
   {
@@ -230,7 +315,7 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
   geometry_msgs::Twist cmd;
   cmd.linear.x = step.applied.linear;
   cmd.angular.z = step.applied.angular;
-  cmd_pub_.publish(cmd);
+  publishCommand(cmd);
   flushPendingState();  // the layer never answered the last step: its state goes out as commanded
   awaiting_applied_ = static_cast<bool>(applied_sub_);  // the safety layer answers this step with what it applied
   publishState(msg->header.stamp, y, step);
@@ -239,7 +324,12 @@ void ObserverControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)
 
 void ObserverControllerRos::onWatchdog(const ros::TimerEvent&)
 {
-  const ros::Time now = ros::Time::now();
+  watchdog();
+}
+
+void ObserverControllerRos::watchdog()
+{
+  const ros::Time now = this->now();
   if (running_ && now.toSec() - tracker_->lastUsedStamp() > timeout_)
   {
     stop("broadcast stale: none for more than the timeout of " + std::to_string(timeout_) + " s");
@@ -252,7 +342,7 @@ void ObserverControllerRos::onWatchdog(const ros::TimerEvent&)
   {
     // Keep telling a stopped robot to stand still (its own cmd_vel watchdog may be longer than ours), and keep the
     // heartbeat: the supervisor tells a stopped controller from a dead one by it.
-    cmd_pub_.publish(geometry_msgs::Twist());
+    publishCommand(geometry_msgs::Twist());
     ControllerStep zero;
     publishState(now, Vector(), zero);
   }
@@ -271,9 +361,9 @@ void ObserverControllerRos::stop(const std::string& why)
   status_ = why;
   tracker_->reset();  // the next valid broadcast starts a new run
   controller_->reset();
-  cmd_pub_.publish(geometry_msgs::Twist());
+  publishCommand(geometry_msgs::Twist());
   ControllerStep zero;
-  publishState(ros::Time::now(), Vector(), zero);
+  publishState(now(), Vector(), zero);
   reportStatus();
 }
 
@@ -296,6 +386,7 @@ void ObserverControllerRos::onApplied(const geometry_msgs::Twist::ConstPtr& msg)
   }
   awaiting_applied_ = false;
   flushPendingState();
+  sync_->received(applied_key_);  // last: the period may end now
 }
 
 void ObserverControllerRos::flushPendingState()
@@ -303,6 +394,7 @@ void ObserverControllerRos::flushPendingState()
   if (pending_state_)
   {
     state_pub_.publish(pending_state_);
+    sync_->published(state_pub_.getTopic());
     pending_state_.reset();
   }
 }
@@ -333,11 +425,12 @@ void ObserverControllerRos::publishState(const ros::Time& stamp, const Vector& y
     return;
   }
   state_pub_.publish(state);
+  sync_->published(state_pub_.getTopic());
 }
 
 void ObserverControllerRos::reportStatus()
 {
-  if (!announcer_.shouldAnnounce(running_, status_, ros::Time::now().toSec()))
+  if (!announcer_.shouldAnnounce(running_, status_, now().toSec()))
   {
     return;
   }

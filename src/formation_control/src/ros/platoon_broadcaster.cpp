@@ -37,6 +37,15 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   const double join_speed = params.positiveNumber("join_speed", 0.45);
   const double join_lateral_speed = params.positiveNumber("join_lateral_speed", 0.2);
   robot_radius_ = params.positiveNumber("robot_radius", formation_design::AMIGOBOT_RADIUS);
+  sync_ = std::make_unique<SyncPort>(params, pnh);
+  const std::string sync_sequencer = params.text("sync_sequencer", "/formation_sequencer/sync");
+  // Whose answers carry each robot's heartbeat (observer_state): its observer controller ({robot} in the name), or
+  // the centralised one (no {robot}: one for all).
+  const std::string sync_controllers = params.text("sync_controllers", "/{robot}/observer_controller/sync");
+  if (sync_->enabled() && pose_source_ == "tf")
+  {
+    params.fail("pose_source", "must not be tf in sync mode (a transform carries no count; use ground_truth)");
+  }
   params.throwIfAnyProblem();
   encoder_ = std::make_unique<PlatoonBroadcastEncoder>(
       design_, initialFormationState(design_, initial_shape, point[0], point[1]));
@@ -56,6 +65,7 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
     const std::string& robot = design_.robots[i];
     if (pose_source_ == "ground_truth" || pose_source_ == "odometry_topic")
     {
+      pose_keys_.push_back(nh.resolveName(expandTopicPattern(odometry_topic_pattern, robot)));
       subscribers_.push_back(nh.subscribe<nav_msgs::Odometry>(
           expandTopicPattern(odometry_topic_pattern, robot), 2,
           [this, i](const nav_msgs::Odometry::ConstPtr& msg) { onTopicPose(i, msg->header, msg->pose.pose); },
@@ -63,11 +73,17 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
     }
     else if (pose_source_ == "pose_topic")
     {
+      pose_keys_.push_back(nh.resolveName(expandTopicPattern(pose_topic_pattern, robot)));
       subscribers_.push_back(nh.subscribe<geometry_msgs::PoseStamped>(
           expandTopicPattern(pose_topic_pattern, robot), 2,
           [this, i](const geometry_msgs::PoseStamped::ConstPtr& msg) { onTopicPose(i, msg->header, msg->pose); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
     }
+    else
+    {
+      pose_keys_.emplace_back();
+    }
+    state_keys_.push_back(nh.resolveName(robot + "/observer_state"));
     if (monitor_controllers_)
     {
       subscribers_.push_back(nh.subscribe<ObserverState>(
@@ -81,11 +97,33 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   }
   command_sub_ = nh.subscribe("/platoon/command", 10, &PlatoonBroadcaster::onCommand, this);
   design_sub_ = nh.subscribe(design_topic, 1, &PlatoonBroadcaster::onDesign, this);
-  state_pub_ = nh.advertise<PlatoonState>(state_topic, 5);
+  state_pub_ = nh.advertise<PlatoonState>(state_topic, sync_->queueSize(5));
   marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/platoon/markers", 2);
   trails_.resize(robot_count);
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
-  timer_ = nh.createTimer(ros::Duration(1.0 / rate), &PlatoonBroadcaster::onTimer, this);
+  command_key_ = command_sub_.getTopic();
+  if (!sync_->enabled())
+  {
+    timer_ = nh.createTimer(ros::Duration(1.0 / rate), &PlatoonBroadcaster::onTimer, this);
+  }
+  else
+  {
+    // Period k: every pose of t_k (simulator), the commands the sequencer sent up to t_k, and each controller's
+    // heartbeat of period k - 1 (its heartbeat of period k needs this broadcast).
+    sync_->addProducer(sync_->simulatorTopic());
+    sync_->addProducer(sync_sequencer);
+    sync_->addInput(command_key_);
+    for (int i = 0; i < robot_count; ++i)
+    {
+      sync_->addInput(pose_keys_[i]);
+      if (monitor_controllers_)
+      {
+        sync_->addProducer(expandTopicPattern(sync_controllers, design_.robots[i]), 1);
+        sync_->addInput(state_keys_[i]);
+      }
+    }
+    sync_->start(nh, "", [this] { onSyncChange(); });
+  }
   ROS_INFO_STREAM("platoon_broadcaster: design '" << design_.name << "', " << robot_count << " robots, "
                                                   << design_.functionCount() << " functions, poses from "
                                                   << pose_source_ << ", " << rate << " Hz, shape '" << initial_shape
@@ -104,12 +142,30 @@ void PlatoonBroadcaster::onTopicPose(int robot, const std_msgs::Header& header, 
   last.received = true;
   last.pose = Pose2D{pose.position.x, pose.position.y, yawOf(q.x, q.y, q.z, q.w)};
   last.stamp = header.stamp;
-  last.receipt = ros::Time::now();
+  // In sync mode the receipt is the pose's own period: the same in every run.
+  last.receipt = sync_->enabled() ? header.stamp : ros::Time::now();
+  sync_->received(pose_keys_[robot]);
 }
 
-void PlatoonBroadcaster::onControllerState(int robot, const ObserverState::ConstPtr&)
+void PlatoonBroadcaster::onControllerState(int robot, const ObserverState::ConstPtr& msg)
 {
-  controller_heard_[robot] = ros::Time::now();
+  controller_heard_[robot] = sync_->enabled() ? msg->header.stamp : ros::Time::now();
+  sync_->received(state_keys_[robot]);
+}
+
+ros::Time PlatoonBroadcaster::now() const
+{
+  return sync_->enabled() ? sync_now_ : ros::Time::now();
+}
+
+void PlatoonBroadcaster::onSyncChange()
+{
+  while (sync_->ready())
+  {
+    sync_now_ = sync_->stamp();
+    broadcast();
+    sync_->answer();
+  }
 }
 
 void PlatoonBroadcaster::onCommand(const FormationCommand::ConstPtr& msg)
@@ -119,6 +175,7 @@ void PlatoonBroadcaster::onCommand(const FormationCommand::ConstPtr& msg)
   event.has_heading = msg->set_heading;
   event.heading = msg->heading;
   encoder_->queueCommand(msg->command_id, event);  // false: already queued (a latched re-delivery)
+  sync_->receivedId(command_key_, msg->command_id);
 }
 
 void PlatoonBroadcaster::onDesign(const DesignUpdate::ConstPtr& msg)
@@ -163,7 +220,11 @@ void PlatoonBroadcaster::onDesign(const DesignUpdate::ConstPtr& msg)
   ROS_INFO_STREAM("platoon_broadcaster: " << name << " (" << design_.robotCount()
                                           << " robots) from now: " << msg->reason);
   // At once, not at the next period: the robots of the new design have waited since the loss (up to 50 ms saved).
-  broadcast();
+  // In sync mode at the next period (a broadcast between periods would be nobody's answer).
+  if (!sync_->enabled())
+  {
+    broadcast();
+  }
 }
 
 bool PlatoonBroadcaster::gatherPoses(const ros::Time& now, std::vector<Pose2D>* poses, std::string* why)
@@ -234,7 +295,7 @@ void PlatoonBroadcaster::onTimer(const ros::TimerEvent&)
 
 void PlatoonBroadcaster::broadcast()
 {
-  const ros::Time now = ros::Time::now();
+  const ros::Time now = this->now();
   if (now <= last_broadcast_stamp_)
   {
     return;  // one broadcast per instant (an immediate one after a new design, then the timer's)
@@ -282,6 +343,7 @@ void PlatoonBroadcaster::broadcast()
     }
   }
   state_pub_.publish(msg);
+  sync_->publishedId(state_pub_.getTopic(), msg->sequence);
   last_broadcast_stamp_ = now;
   publishMarkers(poses, *msg);
   if (msg->halt)
@@ -296,7 +358,7 @@ void PlatoonBroadcaster::broadcast()
 
 void PlatoonBroadcaster::report(unsigned char level, const std::string& message)
 {
-  const ros::Time now = ros::Time::now();
+  const ros::Time now = this->now();
   if (message == reported_ && (now - last_report_).toSec() < 1.0)
   {
     return;
@@ -317,7 +379,7 @@ namespace formation_control
 {
 void PlatoonBroadcaster::publishMarkers(const std::vector<Pose2D>& poses, const PlatoonState& broadcast)
 {
-  const ros::Time now = ros::Time::now();
+  const ros::Time now = this->now();
   if ((now - last_trail_sample_).toSec() >= 0.5 || now < last_trail_sample_)
   {
     last_trail_sample_ = now;

@@ -64,6 +64,9 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   const std::string command_topic = params.text("command_topic", "cmd_vel");
   const std::string sonar_prefix = params.text("sonar_prefix", "sonar/");
   max_gap_ = params.positiveNumber("max_gap", 0.2);
+  sync_ = std::make_unique<SyncPort>(params, pnh);
+  // Sync mode: its demand comes from the robot's observer controller, or from the centralised baseline.
+  const std::string sync_controller = params.text("sync_controller", "observer_controller/sync");
   // The core's rules (deceleration within the limits, ranges of each value), each with the parameter's name.
   std::istringstream problems(config.validate());
   for (std::string line; std::getline(problems, line);)
@@ -76,8 +79,8 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
 
   stamps_.assign(AMIGOBOT_SONAR_COUNT, -1.0);
   last_rates_.assign(AMIGOBOT_SONAR_COUNT, std::numeric_limits<double>::quiet_NaN());
-  cmd_pub_ = nh.advertise<geometry_msgs::Twist>(command_topic, 1);
-  applied_pub_ = nh.advertise<geometry_msgs::Twist>(applied_topic, 10);
+  cmd_pub_ = nh.advertise<geometry_msgs::Twist>(command_topic, sync_->queueSize(1));
+  applied_pub_ = nh.advertise<geometry_msgs::Twist>(applied_topic, sync_->queueSize(10));
   time_pub_ = nh.advertise<std_msgs::Float64>("safety_intervention_time", 1, true);
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
@@ -89,6 +92,13 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   // Last: a connected demand means the sonar subscriptions exist (the simulator's start gate counts it).
   demand_sub_ = nh.subscribe(demand_topic, 10, &SafetyLayerRos::onDemand, this, ros::TransportHints().tcpNoDelay());
   report_timer_ = nh.createTimer(ros::Duration(1.0), &SafetyLayerRos::onReport, this);
+  sonar_key_ = nh.resolveName("sonar");
+  demand_key_ = demand_sub_.getTopic();
+  sync_->addProducer(sync_->simulatorTopic());
+  sync_->addProducer(nh.resolveName(sync_controller));
+  sync_->addInput(sonar_key_);
+  sync_->addInput(demand_key_);
+  sync_->start(nh, robot_, [this] { onSyncChange(); });
   ROS_INFO_STREAM("safety_layer " << robot_ << ": deceleration " << config.deceleration << " m/s^2, margin "
                                   << config.margin << " m, latency " << config.latency << " s, side_distance "
                                   << config.side_distance << " m, sonar_timeout " << config.sonar_timeout << " s; "
@@ -116,11 +126,39 @@ void SafetyLayerRos::onSonar(int k, const sensor_msgs::Range::ConstPtr& msg)
   last_rates_[k] = rate;
   readings_[k].range = range;
   stamps_[k] = stamp;
+  // Each transducer's readings come in order on its own topic and depend on nothing else: taken at once.
+  sync_->received(sonar_key_);
 }
 
 void SafetyLayerRos::onDemand(const geometry_msgs::Twist::ConstPtr& msg)
 {
-  const ros::Time now_time = ros::Time::now();
+  if (sync_->enabled())
+  {
+    pending_demands_.push_back(msg);
+    sync_->received(demand_key_);
+    return;
+  }
+  applyDemand(*msg, ros::Time::now());
+}
+
+void SafetyLayerRos::onSyncChange()
+{
+  while (sync_->ready())
+  {
+    // Every reading up to t_k and this period's demand (if the controller sent one) are here: the same inputs in
+    // whatever order the connections delivered them.
+    const ros::Time now = sync_->stamp();
+    for (const auto& demand : pending_demands_)
+    {
+      applyDemand(*demand, now);
+    }
+    pending_demands_.clear();
+    sync_->answer();
+  }
+}
+
+void SafetyLayerRos::applyDemand(const geometry_msgs::Twist& demand, const ros::Time& now_time)
+{
   const double now = now_time.toSec();
   SonarReadings readings = readings_;
   for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
@@ -128,7 +166,7 @@ void SafetyLayerRos::onDemand(const geometry_msgs::Twist::ConstPtr& msg)
     readings[k].age = stamps_[k] < 0.0 ? std::numeric_limits<double>::infinity() : std::max(0.0, now - stamps_[k]);
   }
   const double since_last = last_demand_time_ >= 0.0 ? now - last_demand_time_ : 0.0;
-  const SafetyOutput out = layer_->step({msg->linear.x, msg->angular.z}, readings, last_applied_.linear, since_last);
+  const SafetyOutput out = layer_->step({demand.linear.x, demand.angular.z}, readings, last_applied_.linear, since_last);
   // Time in effect of the previous command: counted as intervention time when it was an intervention.
   if (last_demand_time_ >= 0.0 && last_.intervened())
   {
@@ -142,6 +180,8 @@ void SafetyLayerRos::onDemand(const geometry_msgs::Twist::ConstPtr& msg)
   cmd.angular.z = out.command.angular;
   cmd_pub_.publish(cmd);
   applied_pub_.publish(cmd);
+  sync_->published(cmd_pub_.getTopic());
+  sync_->published(applied_pub_.getTopic());
   if (out.intervened() && !intervening_)
   {
     intervening_ = true;

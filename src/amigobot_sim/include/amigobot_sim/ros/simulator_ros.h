@@ -17,6 +17,7 @@
 #include <amigobot_sim/ReviveRobot.h>
 #include <amigobot_sim/SetPose.h>
 #include <amigobot_sim/Step.h>
+#include <diagnostic_msgs/DiagnosticStatus.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -29,6 +30,7 @@
 #include "amigobot_sim/pacer.h"
 #include "amigobot_sim/sim_options.h"
 #include "amigobot_sim/simulator.h"
+#include "formation_design/sync.h"
 
 namespace amigobot_sim
 {
@@ -49,7 +51,10 @@ public:
   void start();
   void stop();
   /// True once the start-paused wait gave up (~start_timeout); the simulator then requested a ROS shutdown.
+  /// The start-paused wait gave up, or (sync mode) a period's answers did not come.
   bool startFailed() const { return start_failed_.load(); }
+  /// The nodelet's: end the process with status 1 when sync mode gives up (a node cannot return a status).
+  void exitOnFailure() { exit_on_failure_ = true; }
 
   /// Sets a robot's command as a cmd_vel message would (for the benchmark).
   void setCommand(size_t robot, double v, double omega);
@@ -83,6 +88,10 @@ private:
     nav_msgs::Odometry odom_msg;
     nav_msgs::Odometry ground_truth_msg;
     std::array<sensor_msgs::Range, AMIGOBOT_SONAR_COUNT> range_msgs;
+    // Sync mode: what was published since the start, by key of the answer (resolved topic; "<ns>/sonar" for all
+    // transducers), and the command topic the gate counts.
+    std::string odom_key, ground_truth_key, sonar_key, cmd_vel_key;
+    uint64_t odom_sent = 0, ground_truth_sent = 0, sonar_sent = 0;
   };
 
   bool readParameters(SimOptions& options, std::string& error);
@@ -106,6 +115,14 @@ private:
   /// ~closest_wall (std_msgs/Float64, latched): the smallest surface distance [m] of any robot to a wall or box so
   /// far (capped at WALL_CLEARANCE_REACH; +inf in an empty world).
   void publishClosestWall(bool always);
+
+  // Sync mode (sync_stepping.cpp; the rules are formation_design::SyncGate's).
+  void setUpSync();
+  void stepPeriod();  // caller holds the step lock
+  void publishSyncAnswer();
+  bool periodAnswered(std::string* missing);
+  void onSyncAnswer(const std::string& topic, const diagnostic_msgs::DiagnosticStatus::ConstPtr& msg);
+  void onSyncTimeout(const std::string& missing);
 
   void onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr& msg);
   bool onEnableMotors(size_t robot, std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
@@ -142,9 +159,15 @@ private:
   /// Resolved topic -> connected subscribers, for every counted publication (the start-paused wait).
   std::map<std::string, std::shared_ptr<std::atomic<int>>> own_subscriber_counts_;
 
+  formation_design::SyncGate sync_gate_;
+  uint64_t sync_period_index_{0};  ///< the period last published (its answers are awaited)
+  ros::Publisher sync_pub_;
+  std::vector<ros::Subscriber> sync_subs_;
+
   StepLock lock_;
   std::unique_ptr<Pacer> pacer_;
   std::atomic<bool> start_failed_{false};
+  bool exit_on_failure_{false};
   double core_seconds_{0.0};
   double publish_seconds_{0.0};
   // Real-time factor over the last diagnostics period.

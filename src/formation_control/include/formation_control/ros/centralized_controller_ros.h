@@ -11,6 +11,8 @@
 
 #include <ros/ros.h>
 
+#include "formation_control/ros/sync_port.h"
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +33,11 @@ private:
   /// Runs `design` (for a subset of the team) from now on; the next broadcast starts a new run.
   void useDesign(const Design& design);
   void onWatchdog(const ros::TimerEvent& event);
+  void watchdog();
+  void handlePlatoon(const PlatoonState::ConstPtr& msg);
+  /// Sync mode: stage 0 (the commands) once the period's broadcast is in, stage 1 once every layer has answered.
+  void onSyncChange();
+  ros::Time now() const;
   void stop(const std::string& why);
   void publish(const ros::Time& stamp, const std::vector<ControllerStep>& steps, const Vector& s);
 
@@ -53,6 +60,12 @@ private:
   ros::Publisher diagnostics_pub_;
   ros::Subscriber platoon_sub_;
   ros::Timer watchdog_;
+  std::unique_ptr<SyncPort> sync_;
+  std::vector<PlatoonState::ConstPtr> pending_broadcasts_;
+  std::string platoon_key_;
+  std::vector<std::string> applied_keys_;
+  ros::Time sync_now_;
+  bool sync_commands_answered_ = false;
   bool running_ = false;
   std::string status_ = "waiting for the first broadcast";
   uint32_t event_id_ = 0;

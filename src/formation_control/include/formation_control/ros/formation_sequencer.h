@@ -5,6 +5,7 @@
 
 #include "formation_control/SwitchFormation.h"
 #include "formation_control/platoon_functions.h"
+#include "formation_control/ros/sync_port.h"
 
 #include <ros/ros.h>
 
@@ -20,6 +21,9 @@ public:
 
 private:
   void onTimer(const ros::TimerEvent& event);
+  /// The schedule at `now` [s on the ROS clock]: sends what has come due.
+  void runSchedule(double now);
+  void onSyncChange();
   bool onSwitch(SwitchFormation::Request& request, SwitchFormation::Response& response);
   void send(const FormationEvent& event, const std::string& origin);
 
@@ -32,6 +36,8 @@ private:
   ros::Publisher command_pub_;
   ros::ServiceServer switch_srv_;
   ros::Timer timer_;
+  std::unique_ptr<SyncPort> sync_;
+  ros::Time sync_now_;
 };
 
 }  // namespace formation_control

@@ -12,6 +12,9 @@
 
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
+#include "formation_control/ros/sync_port.h"
+
+#include <geometry_msgs/Twist.h>
 #include <ros/ros.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
@@ -38,6 +41,15 @@ private:
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
   void onStaticTf(const tf2_msgs::TFMessage::ConstPtr& msg);
   void onWatchdog(const ros::TimerEvent& event);
+  void watchdog();
+  /// One broadcast (at once on the wall clock; in sync mode when its period's inputs are all in).
+  void handlePlatoon(const PlatoonState::ConstPtr& msg);
+  /// Sync mode: stage 0 (the demand) once the period's odometry and broadcast are in, stage 1 (the observer, the
+  /// heartbeat) once the safety layer has answered.
+  void onSyncChange();
+  /// Sim time, or in sync mode t_k of the period being computed.
+  ros::Time now() const;
+  void publishCommand(const geometry_msgs::Twist& cmd);
   /// Zero command, observer forgotten (re-initialised on resume), status and diagnostics say why.
   void stop(const std::string& why);
   bool mapHeading(double* theta);
@@ -61,6 +73,11 @@ private:
   ros::Subscriber platoon_sub_, odom_sub_, tf_static_sub_;
   ros::Publisher cmd_pub_, state_pub_, diagnostics_pub_;
   ros::Timer watchdog_;
+  std::unique_ptr<SyncPort> sync_;
+  std::vector<PlatoonState::ConstPtr> pending_broadcasts_;  ///< sync mode: received, not yet used
+  std::string odom_key_, platoon_key_, applied_key_;
+  ros::Time sync_now_;
+  bool sync_demand_answered_ = false;  ///< sync mode: stage 0 of the current period is done
   tf2_ros::Buffer static_tf_;
 
   nav_msgs::Odometry::ConstPtr odom_;

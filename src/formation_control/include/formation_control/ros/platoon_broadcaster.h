@@ -19,6 +19,8 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "formation_control/ros/sync_port.h"
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +45,9 @@ private:
   void onTimer(const ros::TimerEvent& event);
   /// One broadcast from the current poses (or, when a pose is missing or stale, none and a diagnostic).
   void broadcast();
+  /// Sync mode: broadcasts each period once every pose, command and heartbeat it depends on is in.
+  void onSyncChange();
+  ros::Time now() const;
   ros::Time last_broadcast_stamp_;
   void onCommand(const FormationCommand::ConstPtr& msg);
   /// The supervisor's new design (docs/dropout.md): the next broadcast carries its functions and version.
@@ -85,6 +90,10 @@ private:
   std::vector<std::vector<geometry_msgs::Point>> trails_;
   double robot_radius_ = 0.18;  ///< [m] footprint drawn in rviz
   ros::Timer timer_;
+  std::unique_ptr<SyncPort> sync_;
+  std::vector<std::string> pose_keys_, state_keys_;  ///< per team robot: the resolved topics counted
+  std::string command_key_;
+  ros::Time sync_now_;
   std::string reported_;
   ros::Time last_report_;
 };

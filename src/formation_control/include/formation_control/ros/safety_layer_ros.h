@@ -4,12 +4,14 @@
 #ifndef FORMATION_CONTROL_ROS_SAFETY_LAYER_ROS_H
 #define FORMATION_CONTROL_ROS_SAFETY_LAYER_ROS_H
 
+#include "formation_control/ros/sync_port.h"
 #include "formation_control/safety_layer.h"
 
 #include <geometry_msgs/Twist.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Range.h>
 
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +28,10 @@ public:
 private:
   void onSonar(int k, const sensor_msgs::Range::ConstPtr& msg);
   void onDemand(const geometry_msgs::Twist::ConstPtr& msg);
+  /// One demand at `now_time` (sim time, or t_k in sync mode).
+  void applyDemand(const geometry_msgs::Twist& demand, const ros::Time& now_time);
+  /// Sync mode: answers each period once its sonar and its controller's demand are all in.
+  void onSyncChange();
   void onReport(const ros::TimerEvent& event);
   void publishReport(const ros::Time& now);
 
@@ -38,6 +44,9 @@ private:
   ros::Subscriber demand_sub_;
   ros::Publisher cmd_pub_, applied_pub_, time_pub_, diagnostics_pub_;
   ros::Timer report_timer_;
+  std::unique_ptr<SyncPort> sync_;
+  std::deque<geometry_msgs::Twist::ConstPtr> pending_demands_;  ///< sync mode: received, not yet applied
+  std::string sonar_key_, demand_key_;
 
   VelocityCommand last_applied_;
   SafetyOutput last_;

@@ -1,0 +1,142 @@
+#include "formation_control/ros/sync_port.h"
+
+#include "formation_control/ros/common.h"
+
+namespace formation_control
+{
+SyncPort::SyncPort(ParameterReader& params, const ros::NodeHandle& pnh) : pnh_(pnh)
+{
+  bool global = false;
+  ros::param::get("/formation/sync", global);
+  enabled_ = params.boolean("sync", global);
+  simulator_topic_ = params.text("sync_simulator", "/amigobot_sim/sync");
+  node_name_ = pnh.getNamespace();
+}
+
+void SyncPort::addProducer(const std::string& topic, int lag, bool final, int stage)
+{
+  if (!enabled_)
+  {
+    return;
+  }
+  const std::string resolved = ros::names::resolve(topic);
+  gate_.addProducer(resolved, lag, final, stage);
+  producers_.push_back(resolved);
+}
+
+void SyncPort::addInput(const std::string& topic)
+{
+  if (enabled_)
+  {
+    gate_.addInput(topic);
+  }
+}
+
+void SyncPort::start(ros::NodeHandle& nh, const std::string& robot, std::function<void()> on_change)
+{
+  if (!enabled_)
+  {
+    return;
+  }
+  robot_ = robot;
+  on_change_ = std::move(on_change);
+  // Latched: a consumer that connects after an answer still hears it (its own wait names what it lacks otherwise).
+  answer_pub_ = pnh_.advertise<diagnostic_msgs::DiagnosticStatus>("sync", 4, true);
+  for (const std::string& topic : producers_)
+  {
+    subscribers_.push_back(nh.subscribe<diagnostic_msgs::DiagnosticStatus>(
+        topic, 16, [this, topic](const diagnostic_msgs::DiagnosticStatus::ConstPtr& msg) { onAnswer(topic, msg); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+  }
+}
+
+void SyncPort::onAnswer(const std::string& topic, const diagnostic_msgs::DiagnosticStatus::ConstPtr& msg)
+{
+  formation_design::SyncAnswer answer;
+  std::string error;
+  if (!formation_design::fromStatus(*msg, &answer, &error))
+  {
+    ROS_ERROR_STREAM_THROTTLE(1.0, node_name_ << ": malformed sync answer on " << topic << ": " << error
+                                              << " (docs/simulator.md, Sync mode)");
+    return;
+  }
+  gate_.onAnswer(topic, answer);
+  if (on_change_)
+  {
+    on_change_();
+  }
+}
+
+void SyncPort::received(const std::string& topic)
+{
+  if (!enabled_)
+  {
+    return;
+  }
+  gate_.onMessage(topic);
+  if (on_change_)
+  {
+    on_change_();
+  }
+}
+
+void SyncPort::receivedId(const std::string& topic, uint64_t id)
+{
+  if (!enabled_)
+  {
+    return;
+  }
+  gate_.onMessageId(topic, id);
+  if (on_change_)
+  {
+    on_change_();
+  }
+}
+
+void SyncPort::published(const std::string& topic)
+{
+  if (enabled_)
+  {
+    ++outputs_[topic];
+  }
+}
+
+void SyncPort::publishedId(const std::string& topic, uint64_t id)
+{
+  if (enabled_)
+  {
+    outputs_[topic] = id;
+  }
+}
+
+ros::Time SyncPort::stamp() const
+{
+  ros::Time t;
+  const int64_t ns = gate_.stampOf(next_period_);
+  t.fromNSec(static_cast<uint64_t>(ns < 0 ? 0 : ns));
+  return t;
+}
+
+void SyncPort::answer(bool final)
+{
+  if (!enabled_)
+  {
+    return;
+  }
+  formation_design::SyncAnswer answer;
+  answer.node = node_name_;
+  answer.robot = robot_;
+  answer.period = next_period_;
+  answer.stamp_ns = gate_.stampOf(next_period_);
+  answer.final = final;
+  answer.published.assign(outputs_.begin(), outputs_.end());
+  diagnostic_msgs::DiagnosticStatus::Ptr msg(new diagnostic_msgs::DiagnosticStatus);
+  formation_design::toStatus(answer, msg.get());
+  answer_pub_.publish(msg);
+  if (final)
+  {
+    ++next_period_;
+  }
+}
+
+}  // namespace formation_control
