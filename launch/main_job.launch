@@ -22,6 +22,12 @@
   <arg name="start_timeout" default="120" doc="[s] wall for every node to come up before the run fails"/>
   <arg name="safety" default="true" doc="the sonar safety layer (sonar on)"/>
   <arg name="supervisor" default="false" doc="the drop-out supervisor (docs/dropout.md)"/>
+  <arg name="link" default="false" doc="a lossy link on the broadcast and every cmd_vel (docs/link_emulator.md)"/>
+  <arg name="link_delay" default="0.05"/>
+  <arg name="link_jitter" default="0.02"/>
+  <arg name="link_loss" default="0.1"/>
+  <arg name="link_seed" default="1"/>
+  <arg name="link_topics" value="$(eval '/platoon/state_sent' if link else '')" doc="the broadcaster's own output"/>
   <arg name="failures" default="[]" doc="failure_schedule's actions, e.g. [{t: 30, action: fail, robot: robot3}]"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -36,6 +42,12 @@
     <arg name="sonar_rate" value="$(eval 10.0 if safety else 0.0)"/>
     <arg name="safety" value="$(arg safety)"/>
     <arg name="supervisor" value="$(arg supervisor)"/>
+    <arg name="sync_extra_nodes" value="$(eval '' if failures == '[]' else '/failure_schedule/sync')"/>
+    <arg name="link" value="$(arg link)"/>
+    <arg name="link_delay" value="$(arg link_delay)"/>
+    <arg name="link_jitter" value="$(arg link_jitter)"/>
+    <arg name="link_loss" value="$(arg link_loss)"/>
+    <arg name="link_seed" value="$(arg link_seed)"/>
     <arg name="rviz" value="false"/>
     <arg name="record" value="false"/>
     <arg name="listeners" value="1" doc="the recorder below"/>
@@ -48,7 +60,7 @@
        once the clock runs, and the simulator waits for this recorder before it lets the clock run. -->
   <node pkg="rosbag" type="record" name="main_job_record" required="true"
         args="--duration=$(arg duration) -O $(arg bag) /platoon/state /platoon/command /platoon/markers /map /tf_static
-              /amigobot_sim/collisions /platoon/design $(arg robot_topics)"/>
+              /amigobot_sim/collisions /platoon/design $(arg link_topics) $(arg robot_topics)"/>
   <node unless="$(eval failures == '[]')" pkg="formation_supervisor" type="failure_schedule" name="failure_schedule"
         output="screen">
     <rosparam param="actions" subst_value="true">$(arg failures)</rosparam>

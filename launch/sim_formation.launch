@@ -22,6 +22,8 @@
        k times, 0 flat out (sync mode: an upper bound; default flat out, real time with rviz)"/>
   <arg name="sync_timeout" default="10.0" doc="[s] wall: sync mode gives up (naming the node it waits for) when a
        period's answers do not come within this"/>
+  <arg name="sync_extra_nodes" default="" doc="sync mode: answer topics of further nodes in the loop, separated by
+       spaces (a test's node that fails robots at given times)"/>
   <arg name="odometry_noise" default="false"/>
   <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar (not with
        safety:=true: the safety layer then holds every robot, its sonar being stale)"/>
@@ -35,6 +37,7 @@
   <arg name="run_schedule" default="true" doc="false: only the service switches shape/heading"/>
   <arg name="spawn_controllers" default="true" doc="false: start the observer controllers yourself"/>
   <arg name="manager" default="formation_manager"/>
+  <arg name="manager_threads" default="1" doc="worker threads of the nodelet manager"/>
   <arg name="broadcast_topic" default="/platoon/state" doc="where the broadcaster publishes (tests relay it)"/>
   <arg name="start_paused" default="true" doc="hold the clock at 0 until every node below listens"/>
   <arg name="start_timeout" default="0" doc="[s] wall to wait for them before giving up (the launch ends); 0: forever"/>
@@ -69,7 +72,7 @@
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
   <!-- Sync mode covers the simulator, broadcaster, sequencer, controllers and safety layers; fails at parse time
        ("... is not in list") for the combinations it does not cover yet. -->
-  <arg name="sync_is_valid" value="$(eval 0 if not sync or not (link or supervisor or pose_source != 'ground_truth') else ['-'].index('sync:=true does not cover link:=true, supervisor:=true or pose_source:=tf yet: pass sync:=false'))"/>
+  <arg name="sync_is_valid" value="$(eval 0 if not sync or pose_source == 'ground_truth' else ['-'].index('sync:=true does not cover pose_source:=tf yet: pass sync:=false'))"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="/formation/sync" value="$(arg sync)"/>
@@ -136,7 +139,9 @@
   </rosparam>
   <!-- Sync mode: who answers every period (docs/simulator.md, Sync mode). -->
   <arg name="sync_controller_nodes" value="$(eval '&quot;/{robot}/observer_controller/sync&quot;' if decentralized else '&quot;/centralized_controller/sync&quot;')"/>
-  <arg name="sync_layer_nodes" value="$(eval ', &quot;/{robot}/safety_layer/sync&quot;' if safety else '')"/>
+  <arg name="sync_layer_nodes" value="$(eval (', &quot;/{robot}/safety_layer/sync&quot;' if safety else '') + (', &quot;/platoon/link/sync&quot;' if link_on_broadcast else '') + (', &quot;/{robot}/cmd_vel_link/sync&quot;' if link_on_cmd_vel else '') + (', &quot;/formation_supervisor/sync&quot;' if supervisor else '') + ''.join(', &quot;%s&quot;' % n for n in sync_extra_nodes.split()))"/>
+  <arg name="sync_supervisor" value="$(eval '/formation_supervisor/sync' if supervisor else '')"/>
+  <arg name="sync_broadcaster" value="$(eval '/platoon/link/sync' if link_on_broadcast else '/platoon_broadcaster/sync')"/>
   <arg name="sync_period" value="$(eval 1.0 / float(rate))"/>
   <rosparam if="$(arg sync)" ns="/amigobot_sim" subst_value="true">
     sync: true
@@ -167,7 +172,7 @@
   </group>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
-    <param name="num_worker_threads" value="2"/>
+    <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="platoon_broadcaster" output="screen" required="true"
         args="load formation_control/PlatoonBroadcaster $(arg manager) --no-bond">
@@ -176,6 +181,7 @@
     <param name="pose_source" value="$(arg pose_source)"/>
     <param name="state_topic" value="$(eval '/platoon/state_sent' if link_on_broadcast else broadcast_topic)"/>
     <param unless="$(arg decentralized)" name="sync_controllers" value="/centralized_controller/sync"/>
+    <param name="sync_supervisor" value="$(arg sync_supervisor)"/>
   </node>
   <!-- The broadcast's link: its own process, as a radio between the central machine and the robots. -->
   <node if="$(arg link_on_broadcast)" pkg="formation_control" type="link_emulator" name="link" ns="/platoon"
@@ -190,6 +196,7 @@
     <param name="reorder_delay" value="$(arg link_reorder_delay)"/>
     <param name="seed" value="$(arg link_seed)"/>
     <rosparam param="outages" subst_value="true">$(arg link_outages)</rosparam>
+    <param name="sync_upstream" value="/platoon_broadcaster/sync"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="formation_sequencer" output="screen" required="true"
         args="load formation_control/FormationSequencer $(arg manager) --no-bond">
@@ -207,6 +214,8 @@
       <param name="safety" value="$(arg safety)"/>
       <param name="link" value="$(arg link_on_cmd_vel)"/>
       <param name="command_latency" value="$(arg command_latency)"/>
+      <param name="sync_broadcaster" value="$(arg sync_broadcaster)"/>
+      <param name="sync_supervisor" value="$(arg sync_supervisor)"/>
       <rosparam if="$(arg link_on_cmd_vel)" ns="link_params" subst_value="true">
         delay: $(arg link_delay)
         jitter: $(arg link_jitter)
@@ -228,6 +237,8 @@
       <param if="$(eval link_on_cmd_vel and not safety)" name="command_topic" value="cmd_vel_sent"/>
       <param name="command_latency" value="$(arg command_latency)"/>
       <param name="compensate_broadcast_age" value="$(arg link_on_broadcast)"/>
+      <param name="sync_broadcaster" value="$(arg sync_broadcaster)"/>
+      <param name="sync_supervisor" value="$(arg sync_supervisor)"/>
     </node>
   </group>
 
@@ -238,6 +249,7 @@
     <param name="heartbeat_timeout" value="$(arg loss_timeout)"/>
     <param name="rejoin_after" value="$(arg rejoin_after)"/>
     <param unless="$(eval on_loss == '')" name="on_loss" value="$(arg on_loss)"/>
+    <param unless="$(arg decentralized)" name="sync_controllers" value="/centralized_controller/sync"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(dirname)/../rviz/formation.rviz"/>

@@ -45,11 +45,9 @@ else
   set -u
 fi
 
-# The runs: scenario, mode, simulated seconds. They run in sync mode (docs/simulator.md), flat out, as
-# formation_control's system rostests do; the drop-out run (the supervisor is not in sync mode yet) runs on the
-# wall clock at wall_rate_factor times real time (the controllers keep up with 10 on this 2-core machine).
+# The runs: scenario, mode, simulated seconds. They run in sync mode (docs/simulator.md), flat out (a cap of
+# MAIN_JOB_RATE_FACTOR times real time if set), as the system rostests do: the same result on any machine.
 rate_factor="${MAIN_JOB_RATE_FACTOR:-0}"
-wall_rate_factor=10
 if $short; then
   runs=("paper_section4 centralized 20" "paper_section4 decentralized 20" "switch3 decentralized 70"
         "room_track3 decentralized 60")
@@ -143,9 +141,9 @@ for r in "${runs[@]}"; do
   simulate "${s}_${mode}" "$s" "$mode" "$duration" sync:=true rate_factor:="$rate_factor"
 done
 read -r s mode duration <<< "$dropout_run"
-progress "$s $mode with the supervisor, robot3 failing and rejoining: simulating $duration s at ${wall_rate_factor}x ..."
-simulate "dropout_${s}_${mode}" "$s" "$mode" "$duration" supervisor:=true failures:="$dropout_failures" sync:=false \
-  rate_factor:="$wall_rate_factor"
+progress "$s $mode with the supervisor, robot3 failing and rejoining: simulating $duration s in sync mode ..."
+simulate "dropout_${s}_${mode}" "$s" "$mode" "$duration" supervisor:=true failures:="$dropout_failures" sync:=true \
+  rate_factor:="$rate_factor"
 
 progress "figures and summary from the bags (scripts/make_figures.py) ..."
 run_flags=()
@@ -158,7 +156,7 @@ done
 short_flag=()
 $short && short_flag=(--short)
 /usr/bin/python3 scripts/make_figures.py --results "$results" "${run_flags[@]}" "${captures[@]}" \
-  --dropout "$(tr ' ' ':' <<< "$dropout_run")" --rate-factor "$wall_rate_factor" "${short_flag[@]}"
+  --dropout "$(tr ' ' ':' <<< "$dropout_run")" "${short_flag[@]}"
 
 if $rviz; then
   for r in "${runs[@]}"; do

@@ -585,13 +585,13 @@ def summary_rows(m):
 def write_summary(path, runs, metrics, designs, figures, captures, args, dropout=None):
     lines = ["# Main job results", "",
              "Simulated formations (amigobot_sim, ground-truth poses for the broadcaster, no odometry noise, "
-             "sync mode, deterministic: docs/simulator.md; the drop-out run on the wall clock at rate factor %s), judged from ground truth as the system rostests do: formation error = max(|h|, "
+             "sync mode: the same result on any machine, docs/simulator.md), judged from ground truth as the system rostests do: formation error = max(|h|, "
              "|theta_bar|) with the active shape, tolerance %.2f m/rad. Times are simulated seconds: since the first "
              "controller command for the paper's example (its plots start there), on the schedule's clock (sim time) "
              "for scenarios with schedule events; convergence times count from each event (from the first command "
              "for the first). The observer error is |z_i - L_i S|_inf with S from ground truth and L_i from the "
              "run's design file (the published z is the estimate for the next step, compared with S there)."
-             % (args.rate_factor, TOLERANCE), ""]
+             % TOLERANCE, ""]
     if args.short:
         lines += ["**Shortened run** (`--short`): durations cut, not the paper's full figures.", ""]
     for scenario, pair in runs.items():
@@ -681,7 +681,6 @@ def main():
     parser.add_argument("--run", action="append", default=[], metavar="SCENARIO:MODE:SECONDS",
                         help="a run to analyse, from bag SCENARIO_MODE.bag, over SECONDS of sim time (repeatable)")
     parser.add_argument("--captures", action="append", default=[], help="rviz capture PNGs (made after) to list")
-    parser.add_argument("--rate-factor", default="10")
     parser.add_argument("--spec-dir", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
                                                            "scenarios"),
                         help="where the specs are (a scenario.world path is relative to it)")

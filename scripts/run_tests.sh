@@ -17,10 +17,19 @@ source_workspace
 
 rm -rf build/test_results build/lint_results
 mkdir -p build/lint_results
-# CTEST_ARGS: extra ctest arguments, split on spaces (e.g. CTEST_ARGS="-R formation -j 2").
+# Two passes: what does not depend on the machine's load (the gtests of the cores, every simulated formation in
+# sync mode) two at a time; what runs on the wall clock (drivers and emulators, the fleet, the link, drop-out and
+# stale-broadcast tests, the simulator's own paced tests) one at a time, as real robots would.
+# CTEST_ARGS: extra ctest arguments for both, split on spaces (e.g. CTEST_ARGS="-R wedge3").
+PARALLEL_TESTS='^_ctest_(formation_design|observer_design|formation_control|formation_supervisor|amigobot_sim)_gtest_|formation__scenario_|sync_determinism'
 # shellcheck disable=SC2086
-(cd build && ctest --output-on-failure ${CTEST_ARGS:-})
-ctest_rc=$?
+(cd build && ctest --output-on-failure -j 2 -R "$PARALLEL_TESTS" ${CTEST_ARGS:-})
+ctest_parallel_rc=$?
+cp build/Testing/Temporary/LastTest.log build/Testing/Temporary/LastTest_parallel.log 2> /dev/null
+# shellcheck disable=SC2086
+(cd build && ctest --output-on-failure -E "$PARALLEL_TESTS" ${CTEST_ARGS:-})
+ctest_serial_rc=$?
+ctest_rc=$((ctest_parallel_rc || ctest_serial_rc))
 
 # The main job, shortened, end to end (figures, summary numbers against the rostests' bounds).
 main_job_rc=0
@@ -33,7 +42,8 @@ fi
 bash scripts/lint.sh build/lint_results
 lint_rc=$?
 
-/usr/bin/python3 scripts/summarize_tests.py build/test_results build/lint_results --ctest-log build/Testing/Temporary/LastTest.log
+/usr/bin/python3 scripts/summarize_tests.py build/test_results build/lint_results --ctest-log build/Testing/Temporary/LastTest_parallel.log \
+  --ctest-log build/Testing/Temporary/LastTest.log
 summary_rc=$?
 
 if [ $ctest_rc -ne 0 ] || [ $main_job_rc -ne 0 ] || [ $lint_rc -ne 0 ] || [ $summary_rc -ne 0 ]; then

@@ -38,7 +38,7 @@ def cases_in(path):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("dirs", nargs="+")
-    parser.add_argument("--ctest-log", default=None)
+    parser.add_argument("--ctest-log", action="append", default=[], help="a ctest LastTest.log (once per ctest pass)")
     args = parser.parse_args()
 
     seen = {}  # (dir, file, case) -> (passed, failure message)
@@ -57,8 +57,8 @@ def main():
     failed_cases = [k for k, (ok, _) in seen.items() if not ok]
 
     ctest_failed = []
-    if args.ctest_log and os.path.exists(args.ctest_log):
-        text = open(args.ctest_log, errors="replace").read()
+    for log in (log for log in args.ctest_log if os.path.exists(log)):
+        text = open(log, errors="replace").read()
         for match in re.finditer(r'^\d+/\d+ Test: (\S+)\n.*?^Test (Passed|Failed)', text, re.S | re.M):
             if match.group(2) == "Failed":
                 ctest_failed.append(match.group(1))

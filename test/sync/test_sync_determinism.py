@@ -22,12 +22,16 @@ import yaml
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
 TOLERANCE = 1e-9
-# (spec, mode, simulated seconds, launch arguments): a decentralised formation with the safety layer and odometry
-# noise (the noise and the sonar draw from seeded generators, so any reordering would show), the centralised
-# baseline through the crossing where the safety layers hold and release the robots.
+# (spec, mode, simulated seconds, launch arguments), each with the safety layers: a decentralised formation; the
+# centralised baseline through the crossing where the layers hold and release the robots; switch3 over a lossy
+# link (seeded delay, jitter and loss on the broadcast and every cmd_vel); turn5 with the supervisor while robot3
+# stalls at 10 s and is revived at 25 s (a redesign, the rejoining ramp).
 CASES = [
     ("wedge3", "decentralized", 40.0, []),
     ("cross3", "centralized", 100.0, []),
+    ("switch3", "decentralized", 60.0, ["link:=true"]),
+    ("turn5", "decentralized", 40.0, ["supervisor:=true", "failures:=[{t: 10, action: fail, robot: robot3, mode: "
+                                      "stall}, {t: 25, action: revive, robot: robot3}]"]),
 ]
 
 

@@ -157,6 +157,7 @@ bool parseSyncValues(const std::vector<std::pair<std::string, std::string>>& val
                      std::string* error)
 {
   answer->published.clear();
+  answer->compute_ns = -1;
   bool have_period = false, have_stamp = false, have_final = false;
   for (const auto& kv : values)
   {
@@ -180,6 +181,10 @@ bool parseSyncValues(const std::vector<std::pair<std::string, std::string>>& val
     {
       answer->final = value != 0;
       have_final = true;
+    }
+    else if (kv.first == "compute_ns")
+    {
+      answer->compute_ns = static_cast<int64_t>(value);
     }
     else
     {

@@ -35,13 +35,16 @@ TEST(SyncGate, WaitsForEveryProducerAndEveryAnnouncedMessage)
   gate.onAnswer("/sim/sync", answer(0, {{"/robot1/sonar", 2}, {"/robot2/sonar", 5}}));
   gate.onAnswer("/robot1/observer_controller/sync", answer(0, {{"/robot1/safety_demand", 1}}, false));
   EXPECT_FALSE(gate.ready(0, &missing));
+  EXPECT_EQ(missing,
+            "/robot1/safety_demand: 0 of 1 messages (announced by /robot1/observer_controller/sync for period 0)");
+  gate.onMessage("/robot1/safety_demand");
+  EXPECT_FALSE(gate.ready(0, &missing));
   EXPECT_EQ(missing, "/robot1/sonar: 0 of 2 messages (announced by /sim/sync for period 0)");
-  gate.onMessage("/robot1/sonar");
   gate.onMessage("/robot1/sonar");
   gate.onMessage("/robot2/sonar");  // not an input: not counted, not needed
   EXPECT_FALSE(gate.ready(0, &missing));
-  EXPECT_EQ(missing, "/robot1/safety_demand: 0 of 1 messages (announced by /robot1/observer_controller/sync for period 0)");
-  gate.onMessage("/robot1/safety_demand");
+  EXPECT_EQ(missing, "/robot1/sonar: 1 of 2 messages (announced by /sim/sync for period 0)");
+  gate.onMessage("/robot1/sonar");
   EXPECT_TRUE(gate.ready(0, &missing));
   EXPECT_FALSE(gate.ready(1, &missing));
   EXPECT_EQ(gate.stampOf(0), 0);
@@ -130,6 +133,7 @@ TEST(SyncAnswer, RoundTripsThroughADiagnosticStatus)
   SyncAnswer a = answer(123456789012ULL, {{"/robot1/cmd_vel", 17}, {"/robot1/safety_applied", 16}}, false);
   a.node = "/robot1/safety_layer";
   a.robot = "robot1";
+  a.compute_ns = 12345;
   FakeStatus status;
   toStatus(a, &status);
   EXPECT_EQ(status.level, 0);
@@ -142,7 +146,8 @@ TEST(SyncAnswer, RoundTripsThroughADiagnosticStatus)
   EXPECT_EQ(b.period, a.period);
   EXPECT_EQ(b.stamp_ns, a.stamp_ns);
   EXPECT_FALSE(b.final);
-  EXPECT_EQ(b.published, a.published);
+  EXPECT_EQ(b.compute_ns, 12345);
+  EXPECT_EQ(b.published, a.published);  // compute_ns is not a topic
   uint64_t value = 0;
   EXPECT_TRUE(b.count("/robot1/cmd_vel", &value));
   EXPECT_EQ(value, 17u);

@@ -2,7 +2,10 @@
 // its answer (how many of each it has published), waits until every node of ~sync_nodes has answered that period
 // and every command announced has arrived, then steps the next period. The waiting rules are
 // formation_design::SyncGate's; the pacing thread (Pacer::runSync) calls these with the step lock held.
+#include <cmath>
 #include <cstdlib>
+#include <iomanip>
+#include <sstream>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 
@@ -20,6 +23,15 @@ void SimulatorRos::setUpSync()
   }
   // Latched: a node that subscribes late still hears the period it must answer.
   sync_pub_ = pnh_.advertise<diagnostic_msgs::DiagnosticStatus>("sync", 4, true);
+  for (const std::string& pattern : options_.sync_nodes)
+  {
+    SimOptions one = options_;
+    one.sync_nodes = {pattern};
+    for (const std::string& topic : one.expandSyncNodes(robots))
+    {
+      sync_stats_.kind_of[topic] = pattern;
+    }
+  }
   for (const std::string& topic : options_.expandSyncNodes(robots))
   {
     sync_gate_.addProducer(topic, 0, true);
@@ -46,6 +58,10 @@ void SimulatorRos::onSyncAnswer(const std::string& topic, const diagnostic_msgs:
   {
     StepLock::CallbackLock lock(lock_);
     sync_gate_.onAnswer(topic, answer);
+    if (answer.final && answer.compute_ns > 0)
+    {
+      sync_stats_.compute[sync_stats_.kind_of[topic]] += 1e-9 * static_cast<double>(answer.compute_ns);
+    }
   }
   if (pacer_)
   {
@@ -60,6 +76,18 @@ bool SimulatorRos::periodAnswered(std::string* missing)
 
 void SimulatorRos::stepPeriod()
 {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point begin = Clock::now();
+  SyncStats& stats = sync_stats_;
+  if (stats.periods == 0)
+  {
+    stats.began = begin;
+  }
+  else
+  {
+    stats.waiting += std::chrono::duration<double>(begin - stats.last_step_end).count();
+  }
+  const double core_before = core_seconds_;
   for (uint64_t k = 0; k < options_.stepsPerPeriod(); ++k)
   {
     stepAndPublish();
@@ -67,6 +95,35 @@ void SimulatorRos::stepPeriod()
   publishStates();
   ++sync_period_index_;
   publishSyncAnswer();
+  stats.last_step_end = Clock::now();
+  const double stepping = core_seconds_ - core_before;
+  stats.stepping += stepping;
+  stats.publishing += std::chrono::duration<double>(stats.last_step_end - begin).count() - stepping;
+  ++stats.periods;
+  if (stats.periods % static_cast<uint64_t>(std::llround(10.0 / options_.sync_period)) == 0)
+  {
+    logSyncStats();
+  }
+}
+
+void SimulatorRos::logSyncStats()
+{
+  const SyncStats& stats = sync_stats_;
+  const double wall = std::chrono::duration<double>(stats.last_step_end - stats.began).count();
+  const double simulated = static_cast<double>(stats.periods) * options_.sync_period;
+  const double per_period = 1e3 / static_cast<double>(std::max<uint64_t>(stats.periods, 1));  // [ms] per [s]
+  std::ostringstream nodes;
+  for (const auto& entry : stats.compute)
+  {
+    nodes << (nodes.tellp() > 0 ? ", " : "") << entry.first << " " << std::fixed << std::setprecision(3)
+          << entry.second * per_period;
+  }
+  ROS_INFO("amigobot_sim: sync: %llu periods (%.1f s simulated) in %.2f s wall: %.1fx real time; per period [ms]: "
+           "simulator step (physics, sonar) %.3f, publishing %.3f, waiting for the answers %.3f; the nodes' compute "
+           "per period [ms], all robots: %s",
+           static_cast<unsigned long long>(stats.periods), simulated, wall, wall > 0.0 ? simulated / wall : 0.0,
+           stats.stepping * per_period, stats.publishing * per_period, stats.waiting * per_period,
+           nodes.str().c_str());
 }
 
 void SimulatorRos::publishSyncAnswer()

@@ -20,7 +20,7 @@ int main(int argc, char** argv)
   ros::init(argc, argv, "spawn_controllers");
   ros::NodeHandle nh, pnh("~");
   formation_control::Design design;
-  std::string manager, type;
+  std::string manager, type, sync_broadcaster, sync_supervisor;
   bool controllers = true, safety = false, link = false;
   XmlRpc::XmlRpcValue safety_params, link_params;
   double rate = 20.0, timeout = 0.3, wait = 30.0, command_latency = 0.0;
@@ -41,6 +41,9 @@ int main(int argc, char** argv)
     controllers = params.boolean("controllers", true);
     safety = params.boolean("safety", false);
     link = params.boolean("link", false);
+    // Sync mode: whose answers announce the broadcast the controllers receive (the broadcast link's, with one).
+    sync_broadcaster = params.text("sync_broadcaster", "");
+    sync_supervisor = params.text("sync_supervisor", "");  // with the drop-out supervisor
     params.throwIfAnyProblem();
     if (pnh.hasParam("safety_params") &&
         (!pnh.getParam("safety_params", safety_params) || safety_params.getType() != XmlRpc::XmlRpcValue::TypeStruct))
@@ -114,6 +117,11 @@ int main(int argc, char** argv)
       }
       ros::param::set(name + "/seed", link_seed + 1 + static_cast<int>(index));
       ros::param::set(name + "/type", std::string("geometry_msgs/Twist"));
+      // Sync mode: its messages come from the robot's safety layer, else from its controller or the baseline.
+      ros::param::set(name + "/sync_upstream",
+                      safety ? "/" + robot + "/safety_layer/sync" :
+                               (controllers ? "/" + robot + "/observer_controller/sync" :
+                                              std::string("/centralized_controller/sync")));
       if (!load_one(
               name, "formation_control/LinkEmulator",
               {{"/" + robot + "/in", "/" + robot + "/cmd_vel_sent"}, {"/" + robot + "/out", "/" + robot + "/cmd_vel"}}))
@@ -139,7 +147,7 @@ int main(int argc, char** argv)
       if (!controllers && !(safety_params.valid() && safety_params.hasMember("sync_controller")))
       {
         // Sync mode: without observer controllers the demands come from the centralised baseline.
-        ros::param::set(name + "/sync_controller", std::string("/centralized_controller/sync"));
+        ros::param::set(name + "/sync_controller", std::string("/centralized_controller/sync_partial"));
       }
       if (!load_one(name, "formation_control/SafetyLayer"))
       {
@@ -153,6 +161,14 @@ int main(int argc, char** argv)
       ros::param::set(name + "/rate", rate);
       ros::param::set(name + "/timeout", timeout);
       ros::param::set(name + "/command_latency", command_latency);
+      if (!sync_broadcaster.empty())
+      {
+        ros::param::set(name + "/sync_broadcaster", sync_broadcaster);
+      }
+      if (!sync_supervisor.empty())
+      {
+        ros::param::set(name + "/sync_supervisor", sync_supervisor);
+      }
       if (safety)
       {
         ros::param::set(name + "/command_topic", std::string("safety_demand"));

@@ -31,6 +31,7 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
   sync_ = std::make_unique<SyncPort>(params, pnh);
   const std::string sync_broadcaster = params.text("sync_broadcaster", "/platoon_broadcaster/sync");
   const std::string sync_layers = params.text("sync_layers", "/{robot}/safety_layer/sync");
+  const std::string sync_supervisor = params.text("sync_supervisor", "");  // with the drop-out supervisor
   params.throwIfAnyProblem();
   if (design_.scenario.track)
   {
@@ -74,6 +75,11 @@ CentralizedControllerRos::CentralizedControllerRos(ros::NodeHandle nh, ros::Node
     sync_->addProducer(sync_->simulatorTopic());
     sync_->addProducer(sync_broadcaster);
     sync_->addInput(platoon_key_);
+    if (!sync_supervisor.empty())
+    {
+      sync_->addProducer(sync_supervisor);
+      sync_->addInput(design_sub_.getTopic());
+    }
     for (std::size_t t = 0; t < applied_keys_.size(); ++t)
     {
       sync_->addProducer(expandTopicPattern(sync_layers, team_[t]), 0, false, 1);
@@ -105,10 +111,13 @@ void CentralizedControllerRos::onDesign(const DesignUpdate::ConstPtr& msg)
     ROS_ERROR_STREAM("centralized_controller: " << refusal);
     publishDiagnostic(diagnostics_pub_, "formation_control: centralized controller", "platoon",
                       diagnostic_msgs::DiagnosticStatus::WARN, refusal);
-    return;
   }
-  ROS_INFO_STREAM("centralized_controller: design version " << msg->version << " received (" << msg->robots.size()
-                                                            << " robots: " << msg->reason << ")");
+  else
+  {
+    ROS_INFO_STREAM("centralized_controller: design version " << msg->version << " received (" << msg->robots.size()
+                                                              << " robots: " << msg->reason << ")");
+  }
+  sync_->receivedId(design_sub_.getTopic(), msg->version);
 }
 
 ros::Time CentralizedControllerRos::now() const

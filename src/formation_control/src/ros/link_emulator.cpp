@@ -39,6 +39,17 @@ LinkEmulatorRos::LinkEmulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
   {
     params.fail("queue_size", "must be a positive integer, got " + std::to_string(queue_size_));
   }
+  sync_ = std::make_unique<SyncPort>(params, pnh);
+  // Sync mode: whose answers announce the messages on `in` (the broadcaster, or a robot's last layer).
+  const std::string sync_upstream = params.text("sync_upstream", "");
+  if (sync_->enabled() && sync_upstream.empty())
+  {
+    params.fail("sync_upstream", "must name the answer topic of the node that publishes on `in` in sync mode");
+  }
+  if (sync_->enabled() && type_.empty())
+  {
+    params.fail("type", "must be given in sync mode (its answer counts what it publishes on `out` from the start)");
+  }
   const std::string link_problems = findLinkParameterProblems(link);
   std::istringstream lines(link_problems);
   for (std::string line; std::getline(lines, line);)
@@ -68,6 +79,12 @@ LinkEmulatorRos::LinkEmulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
   }
   diagnostics_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   report_timer_ = nh_.createTimer(ros::Duration(1.0), &LinkEmulatorRos::onReport, this);
+  in_key_ = sub_.getTopic();
+  out_key_ = nh_.resolveName("out");
+  sync_->addProducer(sync_->simulatorTopic());
+  sync_->addProducer(sync_upstream);
+  sync_->addInput(in_key_);
+  sync_->start(nh_, "", [this] { onSyncChange(); });
   std::ostringstream outages;
   for (const LinkOutage& outage : link.outages)
   {
@@ -86,7 +103,7 @@ void LinkEmulatorRos::connectTyped(int queue_size)
 {
   // Advertise before subscribing: a subscriber of `out` can connect (and a start-paused simulator count it)
   // before the first message.
-  pub_ = nh_.advertise<Message>("out", static_cast<uint32_t>(queue_size));
+  pub_ = nh_.advertise<Message>("out", sync_->queueSize(static_cast<uint32_t>(queue_size)));
   sub_ = nh_.subscribe<Message>("in", static_cast<uint32_t>(queue_size), &LinkEmulatorRos::onTypedMessage<Message>,
                                 this, ros::TransportHints().tcpNoDelay());
 }
@@ -101,12 +118,49 @@ void LinkEmulatorRos::onAnyMessage(const topic_tools::ShapeShifter::ConstPtr& me
       pub_ = message->advertise(nh_, "out", static_cast<uint32_t>(queue_size_));
     }
   }
-  offer([message](ros::Publisher& publisher) { publisher.publish(message); });
+  arrive([message](ros::Publisher& publisher) { publisher.publish(message); });
 }
 
-void LinkEmulatorRos::offer(std::function<void(ros::Publisher&)> publish)
+void LinkEmulatorRos::arrive(std::function<void(ros::Publisher&)> publish)
 {
-  const ros::Time now = ros::Time::now();
+  if (!sync_->enabled())
+  {
+    offer(std::move(publish), ros::Time::now());
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    arrived_.push_back(std::move(publish));
+  }
+  sync_->received(in_key_);
+}
+
+void LinkEmulatorRos::onSyncChange()
+{
+  while (sync_->ready())
+  {
+    const ros::Time now = sync_->stamp();
+    std::vector<std::function<void(ros::Publisher&)>> arrived;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      arrived.swap(arrived_);
+    }
+    for (auto& publish : arrived)
+    {
+      offer(std::move(publish), now);  // sent at t_k, in the order they came
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      // Delivered at the first period at or after its delivery time: the loop computes at period boundaries only
+      // (1 ns of slack for a delay of whole periods).
+      deliverDue(now.toSec() + 1e-9);
+    }
+    sync_->answer();
+  }
+}
+
+void LinkEmulatorRos::offer(std::function<void(ros::Publisher&)> publish, const ros::Time& now)
+{
   std::list<Wakeup> finished;  // destroyed outside the lock (a timer's destructor waits for its callback)
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -116,6 +170,10 @@ void LinkEmulatorRos::offer(std::function<void(ros::Publisher&)> publish)
       return;
     }
     pending_.push({fate.delivery_time, arrivals_++, std::move(publish)});
+    if (sync_->enabled())
+    {
+      return;  // delivered by onSyncChange at its period
+    }
     if (fate.delivery_time <= now.toSec())
     {
       deliverDue(now.toSec());  // no delay: at once (after any overdue one), without a timer
@@ -150,6 +208,7 @@ void LinkEmulatorRos::deliverDue(double now)
   {
     pending_.top().publish(pub_);
     pending_.pop();
+    sync_->published(out_key_);
   }
 }
 

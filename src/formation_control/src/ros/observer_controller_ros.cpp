@@ -40,6 +40,7 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   sync_ = std::make_unique<SyncPort>(params, pnh);
   const std::string sync_broadcaster = params.text("sync_broadcaster", "/platoon_broadcaster/sync");
   const std::string sync_layer = params.text("sync_layer", "safety_layer/sync");
+  const std::string sync_supervisor = params.text("sync_supervisor", "");  // with the drop-out supervisor
   params.throwIfAnyProblem();
   // Only this robot's block of the design is parsed (the reader says so when the robot is not in it).
   Design design;
@@ -84,6 +85,11 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   sync_->addProducer(sync_broadcaster);
   sync_->addInput(odom_key_);
   sync_->addInput(platoon_key_);
+  if (!sync_supervisor.empty())
+  {
+    sync_->addProducer(sync_supervisor);
+    sync_->addInput(design_sub_.getTopic());
+  }
   if (applied_sub_)
   {
     applied_key_ = applied_sub_.getTopic();
@@ -168,10 +174,13 @@ void ObserverControllerRos::onDesign(const DesignUpdate::ConstPtr& msg)
     ROS_ERROR_STREAM("observer_controller " << robot_ << ": " << refusal);
     publishDiagnostic(diagnostics_pub_, "formation_control: " + robot_ + " observer controller", robot_,
                       diagnostic_msgs::DiagnosticStatus::WARN, refusal, {});
-    return;
   }
-  ROS_INFO_STREAM("observer_controller " << robot_ << ": design version " << msg->version << " received ("
-                                         << msg->robots.size() << " robots: " << msg->reason << ")");
+  else
+  {
+    ROS_INFO_STREAM("observer_controller " << robot_ << ": design version " << msg->version << " received ("
+                                           << msg->robots.size() << " robots: " << msg->reason << ")");
+  }
+  sync_->receivedId(design_sub_.getTopic(), msg->version);
 }
 
 void ObserverControllerRos::onStaticTf(const tf2_msgs::TFMessage::ConstPtr& msg)

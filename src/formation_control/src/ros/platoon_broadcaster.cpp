@@ -39,6 +39,8 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   robot_radius_ = params.positiveNumber("robot_radius", formation_design::AMIGOBOT_RADIUS);
   sync_ = std::make_unique<SyncPort>(params, pnh);
   const std::string sync_sequencer = params.text("sync_sequencer", "/formation_sequencer/sync");
+  // With the drop-out supervisor: its answers announce the designs (it answers a period before the broadcast).
+  const std::string sync_supervisor = params.text("sync_supervisor", "");
   // Whose answers carry each robot's heartbeat (observer_state): its observer controller ({robot} in the name), or
   // the centralised one (no {robot}: one for all).
   const std::string sync_controllers = params.text("sync_controllers", "/{robot}/observer_controller/sync");
@@ -113,6 +115,11 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
     sync_->addProducer(sync_->simulatorTopic());
     sync_->addProducer(sync_sequencer);
     sync_->addInput(command_key_);
+    if (!sync_supervisor.empty())
+    {
+      sync_->addProducer(sync_supervisor);
+      sync_->addInput(design_sub_.getTopic());
+    }
     for (int i = 0; i < robot_count; ++i)
     {
       sync_->addInput(pose_keys_[i]);
@@ -179,6 +186,12 @@ void PlatoonBroadcaster::onCommand(const FormationCommand::ConstPtr& msg)
 }
 
 void PlatoonBroadcaster::onDesign(const DesignUpdate::ConstPtr& msg)
+{
+  handleDesign(msg);
+  sync_->receivedId(design_sub_.getTopic(), msg->version);  // after it is taken: the period may go on
+}
+
+void PlatoonBroadcaster::handleDesign(const DesignUpdate::ConstPtr& msg)
 {
   const std::string name = "design version " + std::to_string(msg->version);
   auto refuse = [&](const std::string& refusal) {

@@ -65,8 +65,9 @@ SafetyLayerRos::SafetyLayerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   const std::string sonar_prefix = params.text("sonar_prefix", "sonar/");
   max_gap_ = params.positiveNumber("max_gap", 0.2);
   sync_ = std::make_unique<SyncPort>(params, pnh);
-  // Sync mode: its demand comes from the robot's observer controller, or from the centralised baseline.
-  const std::string sync_controller = params.text("sync_controller", "observer_controller/sync");
+  // Sync mode: its demand comes from the robot's observer controller, or from the centralised baseline (their
+  // first-stage answers: the demand is out).
+  const std::string sync_controller = params.text("sync_controller", "observer_controller/sync_partial");
   // The core's rules (deceleration within the limits, ranges of each value), each with the parameter's name.
   std::istringstream problems(config.validate());
   for (std::string line; std::getline(problems, line);)

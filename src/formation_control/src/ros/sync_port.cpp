@@ -2,6 +2,8 @@
 
 #include "formation_control/ros/common.h"
 
+#include <chrono>
+
 namespace formation_control
 {
 SyncPort::SyncPort(ParameterReader& params, const ros::NodeHandle& pnh) : pnh_(pnh)
@@ -42,6 +44,8 @@ void SyncPort::start(ros::NodeHandle& nh, const std::string& robot, std::functio
   on_change_ = std::move(on_change);
   // Latched: a consumer that connects after an answer still hears it (its own wait names what it lacks otherwise).
   answer_pub_ = pnh_.advertise<diagnostic_msgs::DiagnosticStatus>("sync", 4, true);
+  // A first stage's answers on a topic of their own: only the node's safety layers read them (fewer deliveries).
+  partial_pub_ = pnh_.advertise<diagnostic_msgs::DiagnosticStatus>("sync_partial", 4, true);
   for (const std::string& topic : producers_)
   {
     subscribers_.push_back(nh.subscribe<diagnostic_msgs::DiagnosticStatus>(
@@ -61,10 +65,18 @@ void SyncPort::onAnswer(const std::string& topic, const diagnostic_msgs::Diagnos
     return;
   }
   gate_.onAnswer(topic, answer);
-  if (on_change_)
+  changed();
+}
+
+void SyncPort::changed()
+{
+  if (!on_change_)
   {
-    on_change_();
+    return;
   }
+  const auto begin = std::chrono::steady_clock::now();
+  on_change_();
+  compute_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - begin).count();
 }
 
 void SyncPort::received(const std::string& topic)
@@ -74,10 +86,7 @@ void SyncPort::received(const std::string& topic)
     return;
   }
   gate_.onMessage(topic);
-  if (on_change_)
-  {
-    on_change_();
-  }
+  changed();
 }
 
 void SyncPort::receivedId(const std::string& topic, uint64_t id)
@@ -87,10 +96,7 @@ void SyncPort::receivedId(const std::string& topic, uint64_t id)
     return;
   }
   gate_.onMessageId(topic, id);
-  if (on_change_)
-  {
-    on_change_();
-  }
+  changed();
 }
 
 void SyncPort::published(const std::string& topic)
@@ -130,9 +136,15 @@ void SyncPort::answer(bool final)
   answer.stamp_ns = gate_.stampOf(next_period_);
   answer.final = final;
   answer.published.assign(outputs_.begin(), outputs_.end());
+  if (final)
+  {
+    // The call in progress counts towards the next period: over a run the figures add up.
+    answer.compute_ns = compute_ns_;
+    compute_ns_ = 0;
+  }
   diagnostic_msgs::DiagnosticStatus::Ptr msg(new diagnostic_msgs::DiagnosticStatus);
   formation_design::toStatus(answer, msg.get());
-  answer_pub_.publish(msg);
+  (final ? answer_pub_ : partial_pub_).publish(msg);
   if (final)
   {
     ++next_period_;

@@ -80,6 +80,7 @@ protected:
     pnh.param("start_timeout", start_timeout_, 60.0);
     const int n = design_.robotCount();
     poses_.resize(n);
+    pending_states_.resize(n);
     histories_.resize(n);
     have_pose_.assign(n, false);
     last_cmd_.resize(n);
@@ -94,11 +95,11 @@ protected:
     {
       const std::string& robot = design_.robots[i];
       subs_.push_back(nh_.subscribe<nav_msgs::Odometry>(
-          robot + "/ground_truth", 20, [this, i](const nav_msgs::Odometry::ConstPtr& m) { onPose(i, m); }));
-      subs_.push_back(nh_.subscribe<ObserverState>(robot + "/observer_state", 50,
+          robot + "/ground_truth", 1000, [this, i](const nav_msgs::Odometry::ConstPtr& m) { onPose(i, m); }));
+      subs_.push_back(nh_.subscribe<ObserverState>(robot + "/observer_state", 1000,
                                                    [this, i](const ObserverState::ConstPtr& m) { onState(i, m); }));
       subs_.push_back(nh_.subscribe<geometry_msgs::Twist>(
-          robot + "/cmd_vel", 20, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmd(i, m); }));
+          robot + "/cmd_vel", 1000, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmd(i, m); }));
       // The sonar safety layer's cumulative intervention time (latched; absent without the layer).
       subs_.push_back(nh_.subscribe<std_msgs::Float64>(robot + "/safety_intervention_time", 5,
                                                        [this, i](const std_msgs::Float64::ConstPtr& m) {
@@ -111,7 +112,8 @@ protected:
     // broadcast, undelayed) and watches what the controllers receive (/platoon/state) for the outage.
     std::string platoon_topic;
     pnh.param("platoon_topic", platoon_topic, std::string(relay ? "/platoon/state_raw" : "/platoon/state"));
-    subs_.push_back(nh_.subscribe(platoon_topic, 20, &FormationChecker::onPlatoon, this));
+    // Deep queues: flat out (sync mode) this checker, outside the loop, may lag behind; it must lose nothing.
+    subs_.push_back(nh_.subscribe(platoon_topic, 1000, &FormationChecker::onPlatoon, this));
     if (relay)
     {
       relay_pub_ = nh_.advertise<PlatoonState>("/platoon/state", 5);
@@ -150,11 +152,39 @@ protected:
     history.emplace_back(stamp, Pose2D{m->pose.pose.position.x, m->pose.pose.position.y, yawOf(q.x, q.y, q.z, q.w)});
     peak_true_v_ = std::max(peak_true_v_, std::abs(m->twist.twist.linear.x));
     peak_true_w_ = std::max(peak_true_w_, std::abs(m->twist.twist.angular.z));
-    if (history.size() > 400)
+    if (history.size() > 2000)
     {
       history.pop_front();
     }
     have_pose_[i] = true;
+    drainJudged();
+  }
+
+  /// Judges, in stamp order, every broadcast whose ground truth has arrived from every robot, then every observer
+  /// state whose broadcast has been judged. Flat out (sync mode) the messages of one instant come over different
+  /// connections at different times: each is judged against the poses of its own stamp, never the newest ones.
+  void drainJudged()
+  {
+    double covered = std::numeric_limits<double>::infinity();
+    for (const auto& history : histories_)
+    {
+      covered = history.empty() ? -std::numeric_limits<double>::infinity() : std::min(covered, history.back().first);
+    }
+    while (!pending_broadcasts_.empty() && pending_broadcasts_.front()->header.stamp.toSec() <= covered + 1e-9)
+    {
+      judgeBroadcast(pending_broadcasts_.front());
+      last_judged_stamp_ = pending_broadcasts_.front()->header.stamp.toSec();
+      pending_broadcasts_.pop_front();
+    }
+    for (std::size_t i = 0; i < pending_states_.size(); ++i)
+    {
+      auto& states = pending_states_[i];
+      while (!states.empty() && states.front()->header.stamp.toSec() <= last_judged_stamp_ + 1e-9)
+      {
+        judgeObserver(static_cast<int>(i), states.front());
+        states.pop_front();
+      }
+    }
   }
 
   void onCmd(int i, const geometry_msgs::Twist::ConstPtr& m)
@@ -191,7 +221,8 @@ protected:
   void onState(int i, const ObserverState::ConstPtr& m)
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    judgeObserver(i, m);
+    pending_states_[i].push_back(m);  // judged once the broadcast of its stamp is (drainJudged)
+    drainJudged();
     if (m->running)
     {
       was_running_[i] = true;
@@ -278,6 +309,13 @@ protected:
       }
     }
     std::lock_guard<std::mutex> lock(mutex_);
+    pending_broadcasts_.push_back(m);
+    drainJudged();
+  }
+
+  void judgeBroadcast(const PlatoonState::ConstPtr& m)
+  {
+    const double t = m->header.stamp.toSec();
     for (bool have : have_pose_)
     {
       if (!have)
@@ -292,12 +330,8 @@ protected:
       windows_.back().shape = m->shape;
       last_event_id_ = m->event_id;
     }
-    // A common time: the oldest of the robots' latest ground truths, each robot interpolated to it.
-    double common = std::numeric_limits<double>::infinity();
-    for (const auto& history : histories_)
-    {
-      common = std::min(common, history.back().first);
-    }
+    // Every robot's ground truth at the broadcast's stamp (interpolated; it has arrived, drainJudged).
+    const double common = t;
     for (std::size_t i = 0; i < histories_.size(); ++i)
     {
       const auto& history = histories_[i];
@@ -569,6 +603,9 @@ protected:
   ros::Publisher relay_pub_;
   std::mutex mutex_;
   std::vector<Pose2D> poses_;
+  std::deque<PlatoonState::ConstPtr> pending_broadcasts_;              ///< not yet judged (drainJudged)
+  std::vector<std::deque<ObserverState::ConstPtr>> pending_states_;  ///< per robot, not yet judged
+  double last_judged_stamp_ = -std::numeric_limits<double>::infinity();
   /// Ground truth per robot (stamp [s], pose): the robots' messages do not arrive together, so the checker
   /// evaluates every robot at one common time by interpolation.
   std::vector<std::deque<std::pair<double, Pose2D>>> histories_;
@@ -626,6 +663,19 @@ TEST_F(FormationChecker, Run)
     until = std::max(duration_, killed_at_ + 5.0);
   }
   ASSERT_TRUE(runUntil(until)) << "the simulated clock stopped";
+  // Flat out the clock runs ahead of what this checker has judged: judge everything up to `until` first.
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(15.0);
+  while (ros::ok() && ros::WallTime::now() < give_up)
+  {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (last_judged_stamp_ >= until - 0.1)
+      {
+        break;
+      }
+    }
+    ros::WallDuration(0.01).sleep();
+  }
   checkFormation();
   std::lock_guard<std::mutex> lock(mutex_);
   if (check_ == "stale" || check_ == "outage")

@@ -26,6 +26,7 @@ struct SyncAnswer
   uint64_t period = 0;      ///< k: the answer is for period k, which ends (simulated) at stamp_ns
   int64_t stamp_ns = 0;     ///< [ns] t_k; the simulator's answer defines it, the others repeat it
   bool final = true;        ///< false: a first stage (a controller's demand before its safety layer's answer)
+  int64_t compute_ns = -1;  ///< [ns] wall time the node spent computing the period (-1: not said); for benchmarks
   /// Output topic (or topic group, e.g. "/robot1/sonar") -> how many messages published on it since the start; for
   /// a topic whose messages carry an increasing id (a latched command), the newest id instead.
   std::vector<std::pair<std::string, uint64_t>> published;
@@ -76,7 +77,8 @@ private:
 };
 
 /// Encodes an answer as a diagnostic_msgs/DiagnosticStatus (templated so that this header needs no ROS): name the
-/// node, hardware_id the robot, message "period K [partial]", values period, stamp_ns, final, then every topic.
+/// node, hardware_id the robot, message "period K [partial]", values period, stamp_ns, final, compute_ns (when
+/// known), then every topic.
 template <class Status>
 void toStatus(const SyncAnswer& answer, Status* status)
 {
@@ -96,6 +98,10 @@ void toStatus(const SyncAnswer& answer, Status* status)
   add("period", std::to_string(answer.period));
   add("stamp_ns", std::to_string(answer.stamp_ns));
   add("final", answer.final ? "1" : "0");
+  if (answer.compute_ns >= 0)
+  {
+    add("compute_ns", std::to_string(answer.compute_ns));
+  }
   for (const auto& entry : answer.published)
   {
     add(entry.first, std::to_string(entry.second));

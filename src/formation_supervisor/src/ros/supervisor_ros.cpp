@@ -63,6 +63,8 @@ SupervisorRos::SupervisorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   params.fail("odometry_topic_pattern", formation_control::topicPatternRule(odometry_topic_pattern));
   const std::string design_topic = params.text("design_topic", "/platoon/design");
   const bool precompute = params.boolean("precompute", true);
+  sync_ = std::make_unique<formation_control::SyncPort>(params, pnh);
+  const std::string sync_controllers = params.text("sync_controllers", "/{robot}/observer_controller/sync");
   params.throwIfAnyProblem();
 
   const observer_design::SpecParseResult parsed = observer_design::parseSpecFile(spec_file);
@@ -89,26 +91,36 @@ SupervisorRos::SupervisorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   }
   supervisor_ = std::make_unique<Supervisor>(team_, ros::Time::now().toSec(), config);
 
-  for (const std::string& robot : team_)
+  for (std::size_t t = 0; t < team_.size(); ++t)
   {
-    const auto note_pose = [this, robot](const ros::Time&) {
-      observations_.poses.push_back({robot, ros::Time::now().toSec()});  // receipt time: the source's clock may differ
+    const std::string& robot = team_[t];
+    const std::string pose_topic = formation_control::expandTopicPattern(
+        pose_source == "pose_topic" ? pose_topic_pattern : odometry_topic_pattern, robot);
+    pose_keys_.push_back(nh.resolveName(pose_topic));
+    state_keys_.push_back(nh.resolveName(robot + "/observer_state"));
+    const auto note_pose = [this, robot, t](const ros::Time& stamp) {
+      // Receipt time (the source's clock may differ); in sync mode the pose's own period.
+      observations_.poses.push_back({robot, sync_->enabled() ? stamp.toSec() : ros::Time::now().toSec()});
+      sync_->received(pose_keys_[t]);
     };
     if (pose_source == "pose_topic")
     {
       subscribers_.push_back(nh.subscribe<geometry_msgs::PoseStamped>(
-          formation_control::expandTopicPattern(pose_topic_pattern, robot), 2,
+          formation_control::expandTopicPattern(pose_topic_pattern, robot), sync_->queueSize(2),
           [note_pose](const geometry_msgs::PoseStamped::ConstPtr& m) { note_pose(m->header.stamp); }));
     }
     else
     {
       subscribers_.push_back(nh.subscribe<nav_msgs::Odometry>(
-          formation_control::expandTopicPattern(odometry_topic_pattern, robot), 2,
+          formation_control::expandTopicPattern(odometry_topic_pattern, robot), sync_->queueSize(2),
           [note_pose](const nav_msgs::Odometry::ConstPtr& m) { note_pose(m->header.stamp); }));
     }
     subscribers_.push_back(nh.subscribe<formation_control::ObserverState>(
-        robot + "/observer_state", 10, [this, robot](const formation_control::ObserverState::ConstPtr&) {
-          observations_.heartbeats.push_back({robot, ros::Time::now().toSec()});
+        robot + "/observer_state", sync_->queueSize(10),
+        [this, robot, t](const formation_control::ObserverState::ConstPtr& m) {
+          observations_.heartbeats.push_back(
+              {robot, sync_->enabled() ? m->header.stamp.toSec() : ros::Time::now().toSec()});
+          sync_->received(state_keys_[t]);
         }));
   }
   subscribers_.push_back(nh.subscribe("/diagnostics", 50, &SupervisorRos::onDiagnostics, this));
@@ -116,7 +128,23 @@ SupervisorRos::SupervisorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   add_service_ = pnh.advertiseService("add_robot", &SupervisorRos::onAdd, this);
   design_pub_ = nh.advertise<formation_control::DesignUpdate>(design_topic, 1, true);
   diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
-  timer_ = nh.createTimer(ros::Duration(1.0 / rate), &SupervisorRos::onTimer, this);
+  design_key_ = design_pub_.getTopic();
+  if (!sync_->enabled())
+  {
+    timer_ = nh.createTimer(ros::Duration(1.0 / rate), &SupervisorRos::onTimer, this);
+  }
+  else
+  {
+    // Sync mode: an update every period, from the period's poses and the heartbeats of the period before.
+    sync_->addProducer(sync_->simulatorTopic());
+    for (std::size_t t = 0; t < team_.size(); ++t)
+    {
+      sync_->addInput(pose_keys_[t]);
+      sync_->addInput(state_keys_[t]);
+      sync_->addProducer(formation_control::expandTopicPattern(sync_controllers, team_[t]), 1);
+    }
+    sync_->start(nh, "", [this] { onSyncChange(); });
+  }
   ROS_INFO_STREAM("formation_supervisor: team " << joined(team_) << ", on_loss " << toString(options.rule)
                                                 << ", loss_timeout " << config.loss_timeout << " s, rejoin_after "
                                                 << config.rejoin_after << " s, designs on " << design_topic);
@@ -160,7 +188,20 @@ bool SupervisorRos::onAdd(ChangeRobot::Request& request, ChangeRobot::Response& 
 
 void SupervisorRos::onTimer(const ros::TimerEvent&)
 {
-  const ros::Time now = ros::Time::now();
+  update(ros::Time::now());
+}
+
+void SupervisorRos::onSyncChange()
+{
+  while (sync_->ready())
+  {
+    update(sync_->stamp());
+    sync_->answer();
+  }
+}
+
+void SupervisorRos::update(const ros::Time& now)
+{
   const Decision decision = supervisor_->update(now.toSec(), observations_);
   observations_ = Observations();
   std::ostringstream events;
@@ -192,7 +233,7 @@ void SupervisorRos::onTimer(const ros::TimerEvent&)
       return;
     }
     formation_control::DesignUpdate::Ptr update(new formation_control::DesignUpdate);
-    update->header.stamp = ros::Time::now();
+    update->header.stamp = now;
     update->version = static_cast<uint32_t>(result.version);
     update->robots = result.robots;
     update->team = team_;
@@ -202,6 +243,7 @@ void SupervisorRos::onTimer(const ros::TimerEvent&)
     update->design_seconds = result.timings.total;
     update->design_yaml = result.design_yaml;
     design_pub_.publish(update);
+    sync_->publishedId(design_key_, update->version);
     ROS_INFO_STREAM("formation_supervisor: design version " << result.version << " for " << joined(result.robots)
                                                             << " published (" << result.timings.total << " s"
                                                             << (result.from_cache ? ", precomputed" : "") << ")");

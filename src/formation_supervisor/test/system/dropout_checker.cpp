@@ -20,6 +20,7 @@
 #include <formation_control/PlatoonState.h>
 #include <formation_control/platoon_functions.h>
 #include <formation_control/ros/common.h>
+#include <formation_control/ros/sync_port.h>
 #include <formation_supervisor/ChangeRobot.h>
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
@@ -104,6 +105,11 @@ protected:
     cnh.param("max_halt", max_halt_, 2.0);
     cnh.param("expected_designs", expected_designs_, -1);
     readActions(cnh);
+    // Sync mode: this checker is in the loop (the simulator waits for its answer every period), so that each
+    // action happens exactly at its time: at the period that ends there, before the simulator steps on.
+    formation_control::ParameterReader params(pnh);
+    sync_ = std::make_unique<formation_control::SyncPort>(params, pnh);
+    params.throwIfAnyProblem();
     const std::size_t n = team_.size();
     histories_.resize(n);
     removed_.assign(n, false);
@@ -134,6 +140,11 @@ protected:
             std::lock_guard<std::mutex> lock(mutex_);
             ++commands_;
           }));
+    }
+    if (sync_->enabled())
+    {
+      sync_->addProducer(sync_->simulatorTopic());
+      sync_->start(nh_, "", [this] { onSyncChange(); });
     }
     subs_.push_back(nh_.subscribe("/platoon/design", 5, &DropoutChecker::onDesign, this));
     subs_.push_back(nh_.subscribe("/platoon/state", QUEUE, &DropoutChecker::onPlatoon, this));
@@ -380,8 +391,23 @@ protected:
     }
   }
 
-  /// Carries out one action at its time; a disturbance opens a window (its expectation holds settle_time later).
-  void perform(const Action& a)
+  /// Sync mode: the actions due by t_k, then the answer for period k.
+  void onSyncChange()
+  {
+    while (sync_->ready())
+    {
+      const double t = sync_->stamp().toSec();
+      while (next_action_ < actions_.size() && actions_[next_action_].t <= t + 1e-9)
+      {
+        perform(actions_[next_action_++], t);
+      }
+      sync_->answer();
+    }
+  }
+
+  /// Carries out one action at its time `now` [s]; a disturbance opens a window (its expectation holds settle_time
+  /// later).
+  void perform(const Action& a, double now)
   {
     std::string outcome;
     bool ok = false;
@@ -425,7 +451,7 @@ protected:
     {
       removed_[i] = false;
     }
-    const double t = ros::Time::now().toSec();
+    const double t = now;
     std::vector<std::string> expect = a.expect.empty() ? windowAt(t).expect : a.expect;
     windows_.emplace_back(t, a.kind + " " + a.robot + (a.mode.empty() ? "" : " (" + a.mode + ")"), expect,
                           a.settle >= 0.0 ? a.settle : disturbance_settle_time_);
@@ -440,6 +466,8 @@ protected:
   std::vector<formation_control::DesignUpdate> updates_;
   std::vector<std::string> team_;
   std::vector<Action> actions_;
+  std::size_t next_action_ = 0;  ///< sync mode: the next action to perform
+  std::unique_ptr<formation_control::SyncPort> sync_;
   std::vector<std::pair<double, std::string>> performed_;
   static constexpr uint32_t QUEUE = 2000;  ///< messages per subscription: none dropped while the checker lags
   static constexpr double HISTORY = 10.0;  ///< [s] of ground truth kept per robot
@@ -465,10 +493,27 @@ TEST_F(DropoutChecker, RobotsLostAndRejoined)
 {
   for (const Action& action : actions_)
   {
+    if (sync_->enabled())
+    {
+      break;  // performed at their periods (onSyncChange)
+    }
     ASSERT_TRUE(formation_control::runUntilSimTime(action.t)) << "the simulated clock stopped";
-    perform(action);
+    perform(action, ros::Time::now().toSec());
   }
   ASSERT_TRUE(formation_control::runUntilSimTime(duration_)) << "the simulated clock stopped";
+  // Flat out the clock runs ahead of what this checker has judged: let the broadcasts of the run catch up.
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(15.0);
+  while (ros::ok() && ros::WallTime::now() < give_up)
+  {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (last_broadcast_ >= duration_ - 0.1 && pending_.empty())
+      {
+        break;
+      }
+    }
+    ros::WallDuration(0.01).sleep();
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   std::sort(windows_.begin(), windows_.end(), [](const Window& a, const Window& b) { return a.start < b.start; });
   std::cout << "drop-out run: " << team_.size() << " robots, tolerance " << tolerance_ << ", settle_time "

@@ -160,6 +160,18 @@ private:
   std::map<std::string, std::shared_ptr<std::atomic<int>>> own_subscriber_counts_;
 
   formation_design::SyncGate sync_gate_;
+  /// Where the time of a sync run goes (logged every 10 s of simulated time): the simulator's own parts and each
+  /// kind of node's compute (by its ~sync_nodes entry, e.g. "/{robot}/safety_layer/sync"), [s] of wall time.
+  struct SyncStats
+  {
+    uint64_t periods = 0;
+    std::chrono::steady_clock::time_point began, last_step_end;
+    double stepping = 0.0, publishing = 0.0, waiting = 0.0;
+    std::map<std::string, double> compute;
+    std::map<std::string, std::string> kind_of;  ///< answer topic -> its sync_nodes entry
+  };
+  SyncStats sync_stats_;
+  void logSyncStats();
   uint64_t sync_period_index_{0};  ///< the period last published (its answers are awaited)
   ros::Publisher sync_pub_;
   std::vector<ros::Subscriber> sync_subs_;

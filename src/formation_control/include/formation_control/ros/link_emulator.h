@@ -5,6 +5,7 @@
 #define FORMATION_CONTROL_ROS_LINK_EMULATOR_H
 
 #include "formation_control/link_model.h"
+#include "formation_control/ros/sync_port.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
@@ -51,12 +52,16 @@ private:
   template <class Message>
   void onTypedMessage(const typename Message::ConstPtr& message)
   {
-    offer([message](ros::Publisher& publisher) { publisher.publish(message); });
+    arrive([message](ros::Publisher& publisher) { publisher.publish(message); });
   }
+  /// A message on `in`: offered to the link at once, or in sync mode at its period (onSyncChange).
+  void arrive(std::function<void(ros::Publisher&)> publish);
+  /// Sync mode: period k's messages are sent at t_k; what is due by t_k is delivered, then the link answers.
+  void onSyncChange();
   template <class Message>
   void connectTyped(int queue_size);
   /// Decides the message's fate and queues or publishes it.
-  void offer(std::function<void(ros::Publisher&)> publish);
+  void offer(std::function<void(ros::Publisher&)> publish, const ros::Time& now);
   void onWakeup(const ros::TimerEvent& event);
   /// Publishes every pending message due at `now` [s], in delivery order; caller holds mutex_.
   void deliverDue(double now);
@@ -74,6 +79,9 @@ private:
   std::list<Wakeup> wakeups_;
   ros::Publisher diagnostics_pub_;
   ros::Timer report_timer_;
+  std::unique_ptr<SyncPort> sync_;
+  std::vector<std::function<void(ros::Publisher&)>> arrived_;  ///< sync mode: received in this period
+  std::string in_key_, out_key_;
 };
 
 }  // namespace formation_control

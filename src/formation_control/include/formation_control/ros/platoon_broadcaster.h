@@ -52,6 +52,7 @@ private:
   void onCommand(const FormationCommand::ConstPtr& msg);
   /// The supervisor's new design (docs/dropout.md): the next broadcast carries its functions and version.
   void onDesign(const DesignUpdate::ConstPtr& msg);
+  void handleDesign(const DesignUpdate::ConstPtr& msg);
   /// A pose from a topic source: kept unless it is older than the last one of the same robot (out of order).
   void onTopicPose(int robot, const std_msgs::Header& header, const geometry_msgs::Pose& pose);
   void onControllerState(int robot, const ObserverState::ConstPtr& msg);

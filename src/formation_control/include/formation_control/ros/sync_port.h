@@ -53,11 +53,13 @@ public:
   bool ready(int stage = 0, std::string* missing = nullptr) const { return gate_.ready(next_period_, missing, stage); }
   /// t_k of the period to compute (from the simulator's answer); valid once ready().
   ros::Time stamp() const;
-  /// Answers the period: final moves on to the next one.
+  /// Answers the period on `~sync`, or a first stage (not final) on `~sync_partial`; final moves on to the next.
   void answer(bool final = true);
 
 private:
   void onAnswer(const std::string& topic, const diagnostic_msgs::DiagnosticStatus::ConstPtr& msg);
+  /// Runs on_change, adding its wall time to the period's compute time (reported in the answer).
+  void changed();
 
   bool enabled_ = false;
   std::string simulator_topic_;
@@ -67,10 +69,11 @@ private:
   formation_design::SyncGate gate_;
   std::vector<std::string> producers_;
   std::vector<ros::Subscriber> subscribers_;
-  ros::Publisher answer_pub_;
+  ros::Publisher answer_pub_, partial_pub_;
   std::map<std::string, uint64_t> outputs_;
   std::function<void()> on_change_;
   uint64_t next_period_ = 0;
+  int64_t compute_ns_ = 0;  ///< [ns] wall time in on_change since the last final answer
 };
 
 }  // namespace formation_control

@@ -10,6 +10,7 @@
 #include "formation_supervisor/supervisor.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <formation_control/ros/sync_port.h>
 #include <ros/ros.h>
 
 #include <memory>
@@ -30,6 +31,10 @@ public:
 
 private:
   void onTimer(const ros::TimerEvent& event);
+  /// One update at `now` (sim time, or t_k in sync mode): the decisions, a redesign, the design published.
+  void update(const ros::Time& now);
+  /// Sync mode: an update per period once the period's poses and the heartbeats of the one before are in.
+  void onSyncChange();
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg);
   bool onRemove(ChangeRobot::Request& request, ChangeRobot::Response& response);
   bool onAdd(ChangeRobot::Request& request, ChangeRobot::Response& response);
@@ -45,6 +50,9 @@ private:
   ros::ServiceServer remove_service_, add_service_;
   ros::Publisher design_pub_, diagnostics_pub_;
   ros::Timer timer_;
+  std::unique_ptr<formation_control::SyncPort> sync_;
+  std::vector<std::string> pose_keys_, state_keys_;
+  std::string design_key_;
   std::string reported_;
   ros::Time last_report_;
 };
