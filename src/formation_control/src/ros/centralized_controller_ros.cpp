@@ -142,10 +142,7 @@ void CentralizedControllerRos::onSyncChange()
       {
         handlePlatoon(msg);
       }
-      if (broadcasts.empty())
-      {
-        watchdog();
-      }
+      watchdog();  // what the timer does on the wall clock, once a period
       if (applied_keys_.empty())
       {
         sync_->answer();

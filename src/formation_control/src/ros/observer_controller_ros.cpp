@@ -127,10 +127,7 @@ void ObserverControllerRos::onSyncChange()
       {
         handlePlatoon(msg);
       }
-      if (broadcasts.empty())
-      {
-        watchdog();  // what the timer does on the wall clock, once a period
-      }
+      watchdog();  // what the timer does on the wall clock, once a period (a stopped robot's heartbeat too)
       if (!applied_sub_)
       {
         sync_->answer();

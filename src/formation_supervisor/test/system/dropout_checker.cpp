@@ -141,11 +141,6 @@ protected:
             ++commands_;
           }));
     }
-    if (sync_->enabled())
-    {
-      sync_->addProducer(sync_->simulatorTopic());
-      sync_->start(nh_, "", [this] { onSyncChange(); });
-    }
     subs_.push_back(nh_.subscribe("/platoon/design", 5, &DropoutChecker::onDesign, this));
     subs_.push_back(nh_.subscribe("/platoon/state", QUEUE, &DropoutChecker::onPlatoon, this));
     subs_.push_back(
@@ -154,6 +149,12 @@ protected:
           collisions_ = m->data;
         }));
     windows_.emplace_back(0.0, "start", team_, settle_time_);
+    if (sync_->enabled())
+    {
+      // Last: its answers come on the spinner's threads and perform actions on what is set up above.
+      sync_->addProducer(sync_->simulatorTopic());
+      sync_->start(nh_, "", [this] { onSyncChange(); });
+    }
   }
 
   void TearDown() override
