@@ -24,6 +24,8 @@
        period's answers do not come within this"/>
   <arg name="sync_extra_nodes" default="" doc="sync mode: answer topics of further nodes in the loop, separated by
        spaces (a test's node that fails robots at given times)"/>
+  <arg name="sync_relay" default="" doc="sync mode with broadcast_topic: the answer topic of the node that relays
+       the broadcast to /platoon/state (the controllers wait for it instead of the broadcaster)"/>
   <arg name="odometry_noise" default="false"/>
   <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar (not with
        safety:=true: the safety layer then holds every robot, its sonar being stale)"/>
@@ -141,7 +143,7 @@
   <arg name="sync_controller_nodes" value="$(eval '&quot;/{robot}/observer_controller/sync&quot;' if decentralized else '&quot;/centralized_controller/sync&quot;')"/>
   <arg name="sync_layer_nodes" value="$(eval (', &quot;/{robot}/safety_layer/sync&quot;' if safety else '') + (', &quot;/platoon/link/sync&quot;' if link_on_broadcast else '') + (', &quot;/{robot}/cmd_vel_link/sync&quot;' if link_on_cmd_vel else '') + (', &quot;/formation_supervisor/sync&quot;' if supervisor else '') + ''.join(', &quot;%s&quot;' % n for n in sync_extra_nodes.split()))"/>
   <arg name="sync_supervisor" value="$(eval '/formation_supervisor/sync' if supervisor else '')"/>
-  <arg name="sync_broadcaster" value="$(eval '/platoon/link/sync' if link_on_broadcast else '/platoon_broadcaster/sync')"/>
+  <arg name="sync_broadcaster" value="$(eval sync_relay if sync_relay else ('/platoon/link/sync' if link_on_broadcast else '/platoon_broadcaster/sync'))"/>
   <arg name="sync_period" value="$(eval 1.0 / float(rate))"/>
   <rosparam if="$(arg sync)" ns="/amigobot_sim" subst_value="true">
     sync: true

@@ -21,7 +21,7 @@ mkdir -p build/lint_results
 # sync mode) two at a time; what runs on the wall clock (drivers and emulators, the fleet, the link, drop-out and
 # stale-broadcast tests, the simulator's own paced tests) one at a time, as real robots would.
 # CTEST_ARGS: extra ctest arguments for both, split on spaces (e.g. CTEST_ARGS="-R wedge3").
-PARALLEL_TESTS='^_ctest_(formation_design|observer_design|formation_control|formation_supervisor|amigobot_sim)_gtest_|formation__scenario_|formation_link__|formation_dropout__case_(stall|remove|two|during|short|by_hand|down|shape|close)|sync_determinism'
+PARALLEL_TESTS='^_ctest_(formation_design|observer_design|formation_control|formation_supervisor|amigobot_sim)_gtest_|formation__scenario_|formation_link__|formation_dropout__case_(stall|remove|two|during|short|by_hand|down|shape|close)|formation_stale|sync_determinism'
 # shellcheck disable=SC2086
 (cd build && ctest --output-on-failure -j 2 -R "$PARALLEL_TESTS" ${CTEST_ARGS:-})
 ctest_parallel_rc=$?

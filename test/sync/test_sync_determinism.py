@@ -11,7 +11,6 @@ import math
 import os
 import socket
 import subprocess
-import sys
 import tempfile
 import time
 import unittest
@@ -49,8 +48,9 @@ def run(spec, mode, duration, extra, work, name):
     bag = os.path.join(work, name + ".bag")
     design = os.path.join(work, spec + ".design.yaml")
     if not os.path.exists(design):
-        subprocess.run(["rosrun", "observer_design", "design_formation", os.path.join(REPO, "scenarios", spec + ".yaml"),
-                        "-o", design], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(["rosrun", "observer_design", "design_formation",
+                        os.path.join(REPO, "scenarios", spec + ".yaml"), "-o", design],
+                       check=True, stdout=subprocess.DEVNULL)
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
                ROS_HOME=os.path.join(work, "ros_home"))

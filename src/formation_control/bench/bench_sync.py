@@ -74,8 +74,8 @@ def run(name, spec, seconds, work):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=60.0, help="simulated seconds per run")
-    parser.add_argument("--only", nargs="*", default=None, help="run only these (line2 wedge3 turn5 room_track5 "
-                        "chain10 chain20)")
+    parser.add_argument("--only", nargs="*", default=None,
+                        help="run only these (line2 wedge3 turn5 room_track5 chain10 chain20)")
     args = parser.parse_args()
     work = tempfile.mkdtemp(prefix="bench_sync_")
     runs = [(s, os.path.join(REPO, "scenarios", s + ".yaml")) for s in ("line2", "wedge3", "turn5", "room_track5")]
@@ -93,8 +93,8 @@ def main():
             print("| %s | %d | no figures (see %s) | | | | |" % (name, n, log))
             continue
         nodes = found.group(8).replace("/{robot}/", "").replace("/sync", "").replace("/", "")
-        print("| %s | %d | %.1fx | %s | %s | %s | %s |" % (name, n, float(found.group(4)), found.group(5),
-                                                         found.group(6), found.group(7), nodes))
+        figures = (name, n, float(found.group(4)), found.group(5), found.group(6), found.group(7), nodes)
+        print("| %s | %d | %.1fx | %s | %s | %s | %s |" % figures)
         sys.stdout.flush()
 
 

@@ -19,6 +19,7 @@ without running anything. Needs a built workspace with devel/setup.bash sourced.
   bench/perturbation_benchmark.py --runs 1 --scenarios room_track3 cross3      (smoke check)
 """
 import argparse
+import concurrent.futures
 import glob
 import json
 import math
@@ -418,7 +419,10 @@ def main():
                              "0.41 m apart, formation.test's min_distance)")
     parser.add_argument("--tolerance", type=float, default=0.0,
                         help="[m, rad] formation.test's tolerance; 0: the test's default (0.05)")
-    parser.add_argument("--rate-factor", type=float, default=10.0)
+    parser.add_argument("--rate-factor", type=float, default=0.0,
+                        help="formation.test's rate_factor (sync mode: an upper bound; 0, the default: flat out)")
+    parser.add_argument("--jobs", type=int, default=2, help="runs at once (sync mode: the results do not depend on "
+                        "the machine's load)")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", default="/tmp/formation_perturbation")
     parser.add_argument("--run-timeout", type=float, default=400.0, help="[s] wall per rostest before it is stopped")
@@ -448,31 +452,42 @@ def main():
     rng = random.Random(args.seed)
     signal.signal(signal.SIGTERM, interrupt)  # kill PID: the runs so far are summarised too
     all_results = []
+    # Every start is drawn first, in order (the same table whatever --jobs), then run --jobs at a time.
+    planned = []
+    redrawn_by_name = {}
+    for name in args.scenarios:
+        spec = spec_path(name)
+        name = os.path.splitext(os.path.basename(spec))[0]
+        compared = name in rooms or name in SAFETY_COMPARED
+        settings = {"auto": [True, False] if compared else [True], "both": [True, False], "on": [True],
+                    "off": [False]}[args.safety]
+        redrawn = redrawn_by_name.setdefault(name, {})
+        for run in range(args.runs):
+            path = perturbed_spec(spec, rng, args.position, args.heading, args.out, "%02d" % run, args.gap, redrawn)
+            for safety in settings:
+                planned.append((name, path, safety, run, len(settings)))
+
+    def report_one(result, run, settings_count):
+        all_results.append(result)
+        with open(results_file, "a") as f:
+            f.write(json.dumps(result) + "\n")
+        rep = result["report"] or {}
+        conv = " ".join("%.1f" % e["converged_after"] for e in rep.get("events", []))
+        interv = " ".join("%.1f" % v for v in rep.get("intervention", {}).values() if v is not None)
+        print("%-8s run %2d%s: %s  %s%s%s%s" %
+              (result["scenario"], run, "" if settings_count == 1 else (" safety" if result["safety"] else " unsafe"),
+               "ok  " if result["ok"] else "FAIL", result["detail"][:200],
+               ("  | converged after [s] " + conv) if conv else "",
+               ("  | intervention [s] " + interv) if interv else "",
+               ("  | " + result["reason"][:160]) if result["reason"] else ""), flush=True)
+
     try:
-        for name in args.scenarios:
-            spec = spec_path(name)
-            name = os.path.splitext(os.path.basename(spec))[0]
-            compared = name in rooms or name in SAFETY_COMPARED
-            settings = {"auto": [True, False] if compared else [True], "both": [True, False], "on": [True],
-                        "off": [False]}[args.safety]
-            redrawn = {}
-            for run in range(args.runs):
-                path = perturbed_spec(spec, rng, args.position, args.heading, args.out, "%02d" % run, args.gap,
-                                      redrawn)
-                for safety in settings:
-                    result = run_test(name, path, safety, args, "%02d" % run)
-                    all_results.append(result)
-                    with open(results_file, "a") as f:
-                        f.write(json.dumps(result) + "\n")
-                    rep = result["report"] or {}
-                    conv = " ".join("%.1f" % e["converged_after"] for e in rep.get("events", []))
-                    interv = " ".join("%.1f" % v for v in rep.get("intervention", {}).values() if v is not None)
-                    print("%-8s run %2d%s: %s  %s%s%s%s" %
-                          (name, run, "" if len(settings) == 1 else (" safety" if safety else " unsafe"),
-                           "ok  " if result["ok"] else "FAIL", result["detail"][:200],
-                           ("  | converged after [s] " + conv) if conv else "",
-                           ("  | intervention [s] " + interv) if interv else "",
-                           ("  | " + result["reason"][:160]) if result["reason"] else ""), flush=True)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            futures = [(pool.submit(run_test, name, path, safety, args, "%02d" % run), run, count)
+                       for name, path, safety, run, count in planned]
+            for future, run, count in futures:
+                report_one(future.result(), run, count)
+        for name, redrawn in redrawn_by_name.items():
             if any(redrawn.values()):
                 print("%-8s redrawn starts: %s" % (name, ", ".join("%s %d" % kv for kv in sorted(redrawn.items()))),
                       flush=True)

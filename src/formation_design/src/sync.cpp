@@ -9,7 +9,8 @@ namespace
 {
 bool parseUnsigned(const std::string& text, uint64_t* value)
 {
-  if (text.empty() || text.size() > 20 || !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+  if (text.empty() || text.size() > 20 ||
+      !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
   {
     return false;
   }
@@ -131,8 +132,8 @@ bool SyncGate::ready(uint64_t k, std::string* missing, int stage) const
         if (missing)
         {
           *missing = input.first + ": " + std::to_string(input.second) + " of " + std::to_string(promised) +
-                     " messages (announced by " + entry.first + " for period " +
-                     std::to_string(producer.last.period) + ")";
+                     " messages (announced by " + entry.first + " for period " + std::to_string(producer.last.period) +
+                     ")";
         }
         return false;
       }

@@ -67,7 +67,7 @@ public:
     /// The answers did not come within `timeout` [s] of wall time; called once, without the lock, then the
     /// thread ends.
     std::function<void(const std::string& missing)> on_timeout;
-    double period = 0.05;  ///< [s] of simulated time
+    double period = 0.05;   ///< [s] of simulated time
     double timeout = 10.0;  ///< [s] wall
   };
 

@@ -16,9 +16,9 @@ struct SimOptions
 {
   SimulatorConfig simulator;
   std::vector<RobotSpec> robots;
-  std::string world_file;     ///< empty: no obstacles
-  double rate_factor{1.0};    ///< 1 real time, k times faster, 0 as fast as possible
-  bool lockstep{false};       ///< advance only through the ~step service
+  std::string world_file;   ///< empty: no obstacles
+  double rate_factor{1.0};  ///< 1 real time, k times faster, 0 as fast as possible
+  bool lockstep{false};     ///< advance only through the ~step service
   /// Sync mode (docs/simulator.md): advance one period only when every node of sync_nodes has answered the last.
   bool sync{false};
   double sync_period{0.05};   ///< [s] of simulated time per period (the control period); a whole number of steps

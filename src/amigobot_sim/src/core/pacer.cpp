@@ -11,8 +11,12 @@ Pacer::Pacer(StepLock& lock, double step_s, double rate_factor, Hooks hooks)
 {}
 
 Pacer::Pacer(StepLock& lock, double step_s, double rate_factor, Hooks hooks, SyncHooks sync)
-  : lock_(lock), step_s_(step_s), rate_factor_(rate_factor), hooks_(std::move(hooks)), sync_mode_(true),
-    sync_(std::move(sync))
+  : lock_(lock)
+  , step_s_(step_s)
+  , rate_factor_(rate_factor)
+  , hooks_(std::move(hooks))
+  , sync_mode_(true)
+  , sync_(std::move(sync))
 {}
 
 Pacer::~Pacer()

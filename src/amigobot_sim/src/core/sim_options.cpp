@@ -45,8 +45,8 @@ std::string SimOptions::validate() const
     const double steps = sync_period / simulator.step;
     if (!(sync_period > 0.0) || !std::isfinite(sync_period) || std::abs(steps - std::round(steps)) > 1e-9 * steps)
     {
-      out << "sync_period = " << sync_period << " is invalid: must be a positive whole number of steps (step = "
-          << simulator.step << " s)\n";
+      out << "sync_period = " << sync_period
+          << " is invalid: must be a positive whole number of steps (step = " << simulator.step << " s)\n";
     }
     if (!(sync_timeout > 0.0) || !std::isfinite(sync_timeout))
     {

@@ -934,8 +934,8 @@ void SimulatorRos::start()
     sync.on_timeout = [this](const std::string& missing) { onSyncTimeout(missing); };
     sync.period = options_.sync_period;
     sync.timeout = options_.sync_timeout;
-    pacer_ = std::make_unique<Pacer>(lock_, sim_->config().step, options_.rate_factor, std::move(hooks),
-                                     std::move(sync));
+    pacer_ =
+        std::make_unique<Pacer>(lock_, sim_->config().step, options_.rate_factor, std::move(hooks), std::move(sync));
   }
   else
   {

@@ -39,10 +39,11 @@ void SimulatorRos::setUpSync()
         topic, 16, [this, topic](const diagnostic_msgs::DiagnosticStatus::ConstPtr& msg) { onSyncAnswer(topic, msg); },
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
   }
-  ROS_INFO("amigobot_sim: sync mode: %.3f s periods (%llu steps), waits for %zu nodes' answers, gives up after %.1f s "
-           "(wall) without one",
-           options_.sync_period, static_cast<unsigned long long>(options_.stepsPerPeriod()),
-           sync_gate_.producerCount(), options_.sync_timeout);
+  ROS_INFO(
+      "amigobot_sim: sync mode: %.3f s periods (%llu steps), waits for %zu nodes' answers, gives up after %.1f s "
+      "(wall) without one",
+      options_.sync_period, static_cast<unsigned long long>(options_.stepsPerPeriod()), sync_gate_.producerCount(),
+      options_.sync_timeout);
 }
 
 void SimulatorRos::onSyncAnswer(const std::string& topic, const diagnostic_msgs::DiagnosticStatus::ConstPtr& msg)
@@ -118,12 +119,12 @@ void SimulatorRos::logSyncStats()
     nodes << (nodes.tellp() > 0 ? ", " : "") << entry.first << " " << std::fixed << std::setprecision(3)
           << entry.second * per_period;
   }
-  ROS_INFO("amigobot_sim: sync: %llu periods (%.1f s simulated) in %.2f s wall: %.1fx real time; per period [ms]: "
-           "simulator step (physics, sonar) %.3f, publishing %.3f, waiting for the answers %.3f; the nodes' compute "
-           "per period [ms], all robots: %s",
-           static_cast<unsigned long long>(stats.periods), simulated, wall, wall > 0.0 ? simulated / wall : 0.0,
-           stats.stepping * per_period, stats.publishing * per_period, stats.waiting * per_period,
-           nodes.str().c_str());
+  ROS_INFO(
+      "amigobot_sim: sync: %llu periods (%.1f s simulated) in %.2f s wall: %.1fx real time; per period [ms]: "
+      "simulator step (physics, sonar) %.3f, publishing %.3f, waiting for the answers %.3f; the nodes' compute "
+      "per period [ms], all robots: %s",
+      static_cast<unsigned long long>(stats.periods), simulated, wall, wall > 0.0 ? simulated / wall : 0.0,
+      stats.stepping * per_period, stats.publishing * per_period, stats.waiting * per_period, nodes.str().c_str());
 }
 
 void SimulatorRos::publishSyncAnswer()
@@ -154,8 +155,8 @@ void SimulatorRos::onSyncTimeout(const std::string& missing)
     time = sim_->time();
   }
   const std::string message = "sync mode: no answer within " + std::to_string(options_.sync_timeout) +
-                              " s (wall) for period " + period + " (t = " + std::to_string(time) +
-                              " s): waiting for " + missing;
+                              " s (wall) for period " + period + " (t = " + std::to_string(time) + " s): waiting for " +
+                              missing;
   ROS_FATAL("amigobot_sim: %s; the simulation ends", message.c_str());
   diagnostic_msgs::DiagnosticArray array;
   array.header.stamp = ros::Time(time);

@@ -118,10 +118,9 @@ int main(int argc, char** argv)
       ros::param::set(name + "/seed", link_seed + 1 + static_cast<int>(index));
       ros::param::set(name + "/type", std::string("geometry_msgs/Twist"));
       // Sync mode: its messages come from the robot's safety layer, else from its controller or the baseline.
-      ros::param::set(name + "/sync_upstream",
-                      safety ? "/" + robot + "/safety_layer/sync" :
-                               (controllers ? "/" + robot + "/observer_controller/sync" :
-                                              std::string("/centralized_controller/sync")));
+      ros::param::set(name + "/sync_upstream", safety ? "/" + robot + "/safety_layer/sync" :
+                                                        (controllers ? "/" + robot + "/observer_controller/sync" :
+                                                                       std::string("/centralized_controller/sync")));
       if (!load_one(
               name, "formation_control/LinkEmulator",
               {{"/" + robot + "/in", "/" + robot + "/cmd_vel_sent"}, {"/" + robot + "/out", "/" + robot + "/cmd_vel"}}))

@@ -167,7 +167,8 @@ void SafetyLayerRos::applyDemand(const geometry_msgs::Twist& demand, const ros::
     readings[k].age = stamps_[k] < 0.0 ? std::numeric_limits<double>::infinity() : std::max(0.0, now - stamps_[k]);
   }
   const double since_last = last_demand_time_ >= 0.0 ? now - last_demand_time_ : 0.0;
-  const SafetyOutput out = layer_->step({demand.linear.x, demand.angular.z}, readings, last_applied_.linear, since_last);
+  const SafetyOutput out =
+      layer_->step({demand.linear.x, demand.angular.z}, readings, last_applied_.linear, since_last);
   // Time in effect of the previous command: counted as intervention time when it was an intervention.
   if (last_demand_time_ >= 0.0 && last_.intervened())
   {

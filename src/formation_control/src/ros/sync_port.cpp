@@ -64,6 +64,7 @@ void SyncPort::onAnswer(const std::string& topic, const diagnostic_msgs::Diagnos
                                               << " (docs/simulator.md, Sync mode)");
     return;
   }
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   gate_.onAnswer(topic, answer);
   changed();
 }
@@ -81,6 +82,7 @@ void SyncPort::changed()
 
 void SyncPort::received(const std::string& topic)
 {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (!enabled_)
   {
     return;
@@ -91,6 +93,7 @@ void SyncPort::received(const std::string& topic)
 
 void SyncPort::receivedId(const std::string& topic, uint64_t id)
 {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (!enabled_)
   {
     return;
@@ -101,6 +104,7 @@ void SyncPort::receivedId(const std::string& topic, uint64_t id)
 
 void SyncPort::published(const std::string& topic)
 {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (enabled_)
   {
     ++outputs_[topic];
@@ -109,6 +113,7 @@ void SyncPort::published(const std::string& topic)
 
 void SyncPort::publishedId(const std::string& topic, uint64_t id)
 {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (enabled_)
   {
     outputs_[topic] = id;
@@ -117,6 +122,7 @@ void SyncPort::publishedId(const std::string& topic, uint64_t id)
 
 ros::Time SyncPort::stamp() const
 {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   ros::Time t;
   const int64_t ns = gate_.stampOf(next_period_);
   t.fromNSec(static_cast<uint64_t>(ns < 0 ? 0 : ns));
@@ -125,6 +131,7 @@ ros::Time SyncPort::stamp() const
 
 void SyncPort::answer(bool final)
 {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (!enabled_)
   {
     return;

@@ -15,6 +15,7 @@
 #include "formation_control/PlatoonState.h"
 #include "formation_control/platoon_functions.h"
 #include "formation_control/ros/common.h"
+#include "formation_control/ros/sync_port.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/Twist.h>
@@ -81,6 +82,7 @@ protected:
     const int n = design_.robotCount();
     poses_.resize(n);
     pending_states_.resize(n);
+    ros::param::get("/formation/sync", sync_mode_);
     histories_.resize(n);
     have_pose_.assign(n, false);
     last_cmd_.resize(n);
@@ -116,7 +118,10 @@ protected:
     subs_.push_back(nh_.subscribe(platoon_topic, 1000, &FormationChecker::onPlatoon, this));
     if (relay)
     {
-      relay_pub_ = nh_.advertise<PlatoonState>("/platoon/state", 5);
+      relay_pub_ = nh_.advertise<PlatoonState>("/platoon/state", 1000);
+      ParameterReader params(pnh);
+      sync_ = std::make_unique<SyncPort>(params, pnh);
+      params.throwIfAnyProblem();
     }
     else if (platoon_topic != "/platoon/state")
     {
@@ -126,6 +131,15 @@ protected:
     subs_.push_back(nh_.subscribe<std_msgs::Float64>(
         "/amigobot_sim/closest_wall", 1, [this](const std_msgs::Float64::ConstPtr& m) { closest_wall_ = m->data; }));
     subs_.push_back(nh_.subscribe("/diagnostics", 50, &FormationChecker::onDiagnostics, this));
+    if (sync_ && sync_->enabled())
+    {
+      // Last: its callbacks relay onto what is set up above.
+      raw_key_ = ros::names::resolve(platoon_topic);
+      sync_->addProducer(sync_->simulatorTopic());
+      sync_->addProducer("/platoon_broadcaster/sync");
+      sync_->addInput(raw_key_);
+      sync_->start(nh_, "", [this] { onSyncChange(); });
+    }
   }
 
   // The AsyncSpinner outlives the fixture: unsubscribe first (shutdown waits for a callback in progress), so no
@@ -190,7 +204,9 @@ protected:
   void onCmd(int i, const geometry_msgs::Twist::ConstPtr& m)
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const double now = ros::Time::now().toSec();
+    // Flat out (sync mode) the clock this checker hears runs ahead of what it has received: a command is dated by
+    // the robot's newest ground truth instead (within a period of its own).
+    const double now = sync_mode_ && !histories_[i].empty() ? histories_[i].back().first : ros::Time::now().toSec();
     ++commands_;
     peak_v_ = std::max(peak_v_, std::abs(m->linear.x));
     peak_w_ = std::max(peak_w_, std::abs(m->angular.z));
@@ -291,26 +307,64 @@ protected:
         }
       }
     }
-    if (relay_pub_)
+    if (relay_pub_ && sync_ && sync_->enabled())
     {
-      const bool cut = t >= stale_at_ && t < stale_at_ + stale_for_;
-      if (!cut)
-      {
-        relay_pub_.publish(m);
-        if (cut_start_ >= 0.0 && resumed_at_ < 0.0)
-        {
-          resumed_at_ = t;
-        }
-      }
-      else if (cut_start_ < 0.0)
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        cut_start_ = t;
+        relay_pending_.push_back(m);  // relayed (or withheld) at its period: onSyncChange
       }
+      sync_->receivedId(raw_key_, m->sequence);
+    }
+    else if (relay_pub_)
+    {
+      relayOrWithhold(m);
     }
     std::lock_guard<std::mutex> lock(mutex_);
     pending_broadcasts_.push_back(m);
     drainJudged();
+  }
+
+  /// The stale check's relay: the broadcast goes on to the controllers, or is withheld while the cut lasts.
+  void relayOrWithhold(const PlatoonState::ConstPtr& m)
+  {
+    const double t = m->header.stamp.toSec();
+    const bool cut = t >= stale_at_ && t < stale_at_ + stale_for_;
+    if (!cut)
+    {
+      relay_pub_.publish(m);
+      if (sync_)
+      {
+        sync_->publishedId("/platoon/state", m->sequence);
+      }
+      if (cut_start_ >= 0.0 && resumed_at_ < 0.0)
+      {
+        resumed_at_ = t;
+      }
+    }
+    else if (cut_start_ < 0.0)
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      cut_start_ = t;
+    }
+  }
+
+  /// Sync mode (stale check): this checker relays the broadcast, so it is in the loop; it answers each period after
+  /// relaying what the broadcaster announced.
+  void onSyncChange()
+  {
+    while (sync_->ready())
+    {
+      std::vector<PlatoonState::ConstPtr> relay;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        relay.swap(relay_pending_);
+      }
+      for (const auto& m : relay)
+      {
+        relayOrWithhold(m);
+      }
+      sync_->answer();
+    }
   }
 
   void judgeBroadcast(const PlatoonState::ConstPtr& m)
@@ -600,10 +654,14 @@ protected:
   double last_violation_after_cut_ = -1.0, max_error_recovered_ = 0.0;
   int recovered_samples_ = 0;
   std::vector<ros::Subscriber> subs_;
+  bool sync_mode_ = false;  ///< /formation/sync
   ros::Publisher relay_pub_;
+  std::unique_ptr<SyncPort> sync_;                       ///< the stale check's relay in sync mode
+  std::vector<PlatoonState::ConstPtr> relay_pending_;  ///< sync mode: received, relayed at its period
+  std::string raw_key_;
   std::mutex mutex_;
   std::vector<Pose2D> poses_;
-  std::deque<PlatoonState::ConstPtr> pending_broadcasts_;              ///< not yet judged (drainJudged)
+  std::deque<PlatoonState::ConstPtr> pending_broadcasts_;            ///< not yet judged (drainJudged)
   std::vector<std::deque<ObserverState::ConstPtr>> pending_states_;  ///< per robot, not yet judged
   double last_judged_stamp_ = -std::numeric_limits<double>::infinity();
   /// Ground truth per robot (stamp [s], pose): the robots' messages do not arrive together, so the checker

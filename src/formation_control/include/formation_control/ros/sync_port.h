@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -49,8 +50,16 @@ public:
   void publishedId(const std::string& topic, uint64_t id);
 
   /// The period to compute next (0 first) and whether its inputs are all in.
-  uint64_t nextPeriod() const { return next_period_; }
-  bool ready(int stage = 0, std::string* missing = nullptr) const { return gate_.ready(next_period_, missing, stage); }
+  uint64_t nextPeriod() const
+  {
+    std::lock_guard<std::recursive_mutex> lock(mutex_);
+    return next_period_;
+  }
+  bool ready(int stage = 0, std::string* missing = nullptr) const
+  {
+    std::lock_guard<std::recursive_mutex> lock(mutex_);
+    return gate_.ready(next_period_, missing, stage);
+  }
   /// t_k of the period to compute (from the simulator's answer); valid once ready().
   ros::Time stamp() const;
   /// Answers the period on `~sync`, or a first stage (not final) on `~sync_partial`; final moves on to the next.
@@ -72,6 +81,8 @@ private:
   ros::Publisher answer_pub_, partial_pub_;
   std::map<std::string, uint64_t> outputs_;
   std::function<void()> on_change_;
+  /// A node with several callback threads (a test's checker) may call in from any; on_change runs under it.
+  mutable std::recursive_mutex mutex_;
   uint64_t next_period_ = 0;
   int64_t compute_ns_ = 0;  ///< [ns] wall time in on_change since the last final answer
 };
