@@ -56,6 +56,7 @@ void SimulatorRos::onSyncAnswer(const std::string& topic, const diagnostic_msgs:
                        topic.c_str(), error.c_str());
     return;
   }
+  bool complete = false;
   {
     StepLock::CallbackLock lock(lock_);
     sync_gate_.onAnswer(topic, answer);
@@ -63,10 +64,11 @@ void SimulatorRos::onSyncAnswer(const std::string& topic, const diagnostic_msgs:
     {
       sync_stats_.compute[sync_stats_.kind_of[topic]] += 1e-9 * static_cast<double>(answer.compute_ns);
     }
+    complete = sync_gate_.ready(sync_period_index_);
   }
-  if (pacer_)
+  if (complete && pacer_)
   {
-    pacer_->notify();
+    pacer_->notify();  // only then: waking the pacing thread for every answer costs a context switch each
   }
 }
 

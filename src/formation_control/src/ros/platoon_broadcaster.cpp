@@ -3,6 +3,8 @@
 #include "formation_control/parameter_rules.h"
 #include "formation_control/ros/common.h"
 
+#include <tf2_msgs/TFMessage.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -44,10 +46,6 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   // Whose answers carry each robot's heartbeat (observer_state): its observer controller ({robot} in the name), or
   // the centralised one (no {robot}: one for all).
   const std::string sync_controllers = params.text("sync_controllers", "/{robot}/observer_controller/sync");
-  if (sync_->enabled() && pose_source_ == "tf")
-  {
-    params.fail("pose_source", "must not be tf in sync mode (a transform carries no count; use ground_truth)");
-  }
   params.throwIfAnyProblem();
   encoder_ = std::make_unique<PlatoonBroadcastEncoder>(
       design_, initialFormationState(design_, initial_shape, point[0], point[1]));
@@ -95,7 +93,30 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
   if (pose_source_ == "tf")
   {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(10.0));
-    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    if (!sync_->enabled())
+    {
+      tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    }
+    else
+    {
+      // Sync mode: the transforms are taken in this node's own callbacks (a listener takes them on a thread of its
+      // own), and the simulator's /tf messages are counted like any input.
+      const auto take = [this](const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static) {
+        for (const auto& transform : msg->transforms)
+        {
+          tf_buffer_->setTransform(transform, "sync", is_static);
+        }
+      };
+      subscribers_.push_back(nh.subscribe<tf2_msgs::TFMessage>(
+          "/tf_static", 100, [take](const tf2_msgs::TFMessage::ConstPtr& msg) { take(msg, true); }));
+      subscribers_.push_back(nh.subscribe<tf2_msgs::TFMessage>(
+          "/tf", 1000,
+          [this, take](const tf2_msgs::TFMessage::ConstPtr& msg) {
+            take(msg, false);
+            sync_->received(tf_key_);
+          },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+    }
   }
   command_sub_ = nh.subscribe("/platoon/command", 10, &PlatoonBroadcaster::onCommand, this);
   design_sub_ = nh.subscribe(design_topic, 1, &PlatoonBroadcaster::onDesign, this);
@@ -119,6 +140,10 @@ PlatoonBroadcaster::PlatoonBroadcaster(ros::NodeHandle nh, ros::NodeHandle pnh) 
     {
       sync_->addProducer(sync_supervisor);
       sync_->addInput(design_sub_.getTopic());
+    }
+    if (pose_source_ == "tf")
+    {
+      sync_->addInput(tf_key_);
     }
     for (int i = 0; i < robot_count; ++i)
     {

@@ -94,6 +94,7 @@ private:
   std::unique_ptr<SyncPort> sync_;
   std::vector<std::string> pose_keys_, state_keys_;  ///< per team robot: the resolved topics counted
   std::string command_key_;
+  std::string tf_key_ = "/tf";  ///< sync mode with poses from tf: the simulator counts its /tf messages
   ros::Time sync_now_;
   std::string reported_;
   ros::Time last_report_;
