@@ -105,6 +105,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_sim_core
     test/test_kinematics.cpp
     test/test_sonar_world.cpp
+    test/test_exact_sonar.cpp
     test/test_simulator.cpp
     test/test_mrpt_traps.cpp
     test/test_sim_options.cpp

@@ -124,7 +124,7 @@ TEST(World, ClearanceLowerBoundNeverExceedsTheTrueDistance)
   {
     const double x = pos(rng);
     const double y = pos(rng);
-    const double exact = world.nearestObstacle(x, y, 10.0);
+    const double exact = world.nearestGridObstacle(x, y, 10.0);  // a bound on the grid (a shape's cells)
     const double bound = world.clearanceLowerBound(x, y);
     ASSERT_LE(bound, exact + 1e-9) << x << ", " << y;
     ASSERT_GE(bound, exact - 0.03) << x << ", " << y;  // and it is tight to within about 2 cells

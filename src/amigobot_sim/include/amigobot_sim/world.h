@@ -1,5 +1,7 @@
 // The static world: an MRPT occupancy grid (or nothing: an empty world is valid) plus the fast queries the
-// simulator needs (exact ray casting and disc overlap) on a binary obstacle mask and its distance transform.
+// simulator needs (exact ray casting and disc overlap) on a binary obstacle mask and its distance transform. A world
+// built from shapes also keeps them as exact rectangles, in a bucket grid: there the sonar cone and the contact
+// distance are computed on the rectangles (the grid only approximates them), and the grid is for the map and castRay.
 //
 // Why not COccupancyGridMap2D::simulateScanRay: in MRPT 2.5.8 it stops at 80 % of the requested range and
 // marches in 0.8-cell steps (so hits are only cell-accurate); ours walks the grid exactly (Amanatides-Woo) near
@@ -27,6 +29,21 @@ struct Box
   double x, y, size_x, size_y, yaw;
 };
 
+/// A solid rectangle (a wall or a box of a shapes world): centre [m], half sizes along its own axes [m], and the
+/// cosine and sine of its yaw (its x axis in the world frame).
+struct Rectangle
+{
+  double centre_x, centre_y, half_x, half_y, cos_yaw, sin_yaw;
+};
+
+/// Distance [m] from the point (x, y) to the rectangle (0 inside it).
+double pointToRectangle(double x, double y, const Rectangle& rect);
+
+/// Nearest distance [m] from `origin` to the part of the rectangle inside the infinite cone of half angle
+/// half_width (< pi / 2) around `heading`, or +infinity when the rectangle does not meet the cone. 0 when the origin
+/// is inside the rectangle.
+double rectangleInCone(double origin_x, double origin_y, double heading, double half_width, const Rectangle& rect);
+
 class World
 {
 public:
@@ -43,6 +60,9 @@ public:
                           double margin);
 
   bool empty() const { return !grid_; }
+  /// Built from shapes: the exact rectangles decide the sonar cone and the contacts (not the grid).
+  bool hasShapes() const { return !shapes_.empty(); }
+  const std::vector<Rectangle>& shapes() const { return shapes_; }
   const mrpt::maps::COccupancyGridMap2D* grid() const { return grid_.get(); }
   double resolution() const { return resolution_; }
   int sizeX() const { return size_x_; }
@@ -57,16 +77,30 @@ public:
   /// free space.
   double castRay(double x, double y, double angle, double max_range) const;
 
-  /// A lower bound [m] on the distance from (x, y) to any obstacle (from the distance transform; 0 outside the
-  /// grid, +infinity in an empty world). Cheap: one table lookup.
+  /// A lower bound [m] on the distance from (x, y) to any obstacle cell (from the distance transform; 0 outside the
+  /// grid, +infinity in an empty world). Cheap: one table lookup. For the grid queries only: a shape's rectangle
+  /// can reach a little beyond its cells.
   double clearanceLowerBound(double x, double y) const;
 
-  /// Distance [m] from the point (x, y) to the nearest obstacle cell (exact against cell squares, 0 inside one),
-  /// or `reach` when no obstacle is closer than reach [m]. A disc of radius r overlaps an obstacle iff this is < r.
+  /// Distance [m] from the point (x, y) to the nearest obstacle, or `reach` when no obstacle is closer than
+  /// reach [m]; 0 inside one. A disc of radius r overlaps an obstacle iff this is < r. Exact against the rectangles
+  /// of a shapes world, otherwise nearestGridObstacle.
   double nearestObstacle(double x, double y, double reach) const;
+
+  /// As nearestObstacle, against the obstacle cells (exact against cell squares, 0 inside one).
+  double nearestGridObstacle(double x, double y, double reach) const;
+
+  /// Shapes world only: nearest distance [m] from (x, y) to the rectangles' points inside the cone of half angle
+  /// half_width (< pi / 2) around `heading` and within max_range [m], or +infinity when there is none (also in a
+  /// world without shapes). 0 when (x, y) is inside a rectangle. The cone's continuous minimum: no sampled rays.
+  double nearestShapeInCone(double x, double y, double heading, double half_width, double max_range) const;
 
 private:
   void buildMasks(float free_below);
+  void indexShapes();
+  /// Calls visit(index) once for every rectangle whose bucket range meets the box [lo_x, hi_x] x [lo_y, hi_y].
+  template <typename Visit>
+  void forShapesNear(double lo_x, double lo_y, double hi_x, double hi_y, Visit&& visit) const;
   double edtAt(int cx, int cy) const { return edt_[static_cast<size_t>(cy) * size_x_ + cx]; }
 
   std::shared_ptr<mrpt::maps::COccupancyGridMap2D> grid_;
@@ -77,6 +111,22 @@ private:
   double resolution_{0.0};
   std::vector<unsigned char> obstacle_;
   std::vector<float> edt_;  ///< distance [m] from each cell centre to the nearest obstacle cell centre
+
+  /// The shapes and their bucket index: a uniform grid of square buckets; bucket b lists (in bucket_items_, from
+  /// bucket_start_[b] to bucket_start_[b + 1]) every rectangle whose bounding box meets it.
+  std::vector<Rectangle> shapes_;
+  struct BucketRange
+  {
+    int x0, y0, x1, y1;
+  };
+  std::vector<BucketRange> shape_buckets_;  ///< per rectangle: the buckets its bounding box covers
+  double bucket_size_{0.0};
+  double bucket_min_x_{0.0};
+  double bucket_min_y_{0.0};
+  int buckets_x_{0};
+  int buckets_y_{0};
+  std::vector<unsigned> bucket_start_;
+  std::vector<unsigned> bucket_items_;
 };
 
 /// Loads a world file: a map_server YAML (has an `image` key: PGM P5/P2, `resolution`, `origin`, optional

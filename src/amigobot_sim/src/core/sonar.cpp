@@ -73,8 +73,14 @@ double sonarEcho(const World& world, const std::vector<Disc>& discs, size_t own_
     }
     nearest = std::min(nearest, discInCone(sensor.x, sensor.y, sensor.theta, half_width, disc));
   }
+  if (world.hasShapes() && !config.grid_rays_on_shapes)
+  {
+    // The whole cone at once, on the exact rectangles: the continuous limit of the ray fan below.
+    nearest = std::min(nearest, world.nearestShapeInCone(sensor.x, sensor.y, sensor.theta, half_width,
+                                                         std::min(config.max_range, nearest)));
+  }
   // Skip the rays when no obstacle can be within reach of the transducer at all (one distance-transform lookup).
-  if (!world.empty() && world.clearanceLowerBound(sensor.x, sensor.y) < std::min(config.max_range, nearest))
+  else if (!world.empty() && world.clearanceLowerBound(sensor.x, sensor.y) < std::min(config.max_range, nearest))
   {
     // Symmetric fan of rays including both edges; the minimum over all valid rays (not "the first ray decides").
     // Cast from the axis outward: the axis ray is usually the shortest, and each ray only needs to look as far as

@@ -1,6 +1,9 @@
 #include "amigobot_sim/world.h"
 
+#include "amigobot_sim/geometry.h"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -59,6 +62,36 @@ double pointToSquare(double px, double py, double x0, double y0, double side)
   const double dx = std::max({x0 - px, 0.0, px - (x0 + side)});
   const double dy = std::max({y0 - py, 0.0, py - (y0 + side)});
   return std::hypot(dx, dy);
+}
+
+// Bucket side of the shapes index [m]: a fifth of the default sonar range, so that a cone's bounding box covers a
+// few dozen buckets and a rectangle's bounding box only the buckets it passes through.
+constexpr double SHAPE_BUCKET_SIZE = 1.0;
+
+double cross(double ax, double ay, double bx, double by)
+{
+  return ax * by - ay * bx;
+}
+
+// Corners of a rectangle, counter-clockwise.
+std::array<std::array<double, 2>, 4> corners(const Rectangle& r)
+{
+  const double ux = r.half_x * r.cos_yaw;  // half the x side, in the world frame
+  const double uy = r.half_x * r.sin_yaw;
+  const double vx = -r.half_y * r.sin_yaw;  // half the y side
+  const double vy = r.half_y * r.cos_yaw;
+  return {{{r.centre_x - ux - vx, r.centre_y - uy - vy},
+           {r.centre_x + ux - vx, r.centre_y + uy - vy},
+           {r.centre_x + ux + vx, r.centre_y + uy + vy},
+           {r.centre_x - ux + vx, r.centre_y - uy + vy}}};
+}
+
+// Axis-aligned bounding box of a rectangle: lo_x, lo_y, hi_x, hi_y.
+std::array<double, 4> boundingBox(const Rectangle& r)
+{
+  const double ex = std::abs(r.half_x * r.cos_yaw) + std::abs(r.half_y * r.sin_yaw);
+  const double ey = std::abs(r.half_x * r.sin_yaw) + std::abs(r.half_y * r.cos_yaw);
+  return {r.centre_x - ex, r.centre_y - ey, r.centre_x + ex, r.centre_y + ey};
 }
 
 std::string dirName(const std::string& path)
@@ -223,6 +256,73 @@ std::vector<double> numberList(const YAML::Node& node, size_t expected, const st
 
 }  // namespace
 
+double pointToRectangle(double x, double y, const Rectangle& rect)
+{
+  const double dx = x - rect.centre_x;
+  const double dy = y - rect.centre_y;
+  const double along = std::abs(rect.cos_yaw * dx + rect.sin_yaw * dy);  // in the rectangle's own frame
+  const double across = std::abs(-rect.sin_yaw * dx + rect.cos_yaw * dy);
+  return std::hypot(std::max(along - rect.half_x, 0.0), std::max(across - rect.half_y, 0.0));
+}
+
+double rectangleInCone(double origin_x, double origin_y, double heading, double half_width, const Rectangle& rect)
+{
+  if (pointToRectangle(origin_x, origin_y, rect) == 0.0)
+  {
+    return 0.0;
+  }
+  // The origin is outside, so the nearest point of rectangle-and-cone lies on the rectangle's boundary (from a point
+  // inside the rectangle on a cone edge one can still move toward the origin): clip each side to the cone, which
+  // for half_width < pi / 2 is the intersection of two half-planes, and take the nearest point of what remains.
+  const double right_x = std::cos(heading - half_width);
+  const double right_y = std::sin(heading - half_width);
+  const double left_x = std::cos(heading + half_width);
+  const double left_y = std::sin(heading + half_width);
+  const auto corner = corners(rect);
+  std::array<double, 4> px{}, py{}, left_of_right{}, right_of_left{};
+  for (int k = 0; k < 4; ++k)
+  {
+    px[k] = corner[k][0] - origin_x;
+    py[k] = corner[k][1] - origin_y;
+    left_of_right[k] = cross(right_x, right_y, px[k], py[k]);  // >= 0: not beyond the clockwise edge
+    right_of_left[k] = cross(px[k], py[k], left_x, left_y);    // >= 0: not beyond the counter-clockwise edge
+  }
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k)
+  {
+    const int next = (k + 1) % 4;
+    double lo = 0.0;  // the side is corner k + s (corner next - corner k), s in [lo, hi]
+    double hi = 1.0;
+    auto clip = [&lo, &hi](double at_start, double at_end) {
+      if (at_start < 0.0 && at_end < 0.0)
+      {
+        hi = -1.0;
+      }
+      else if (at_start < 0.0)
+      {
+        lo = std::max(lo, at_start / (at_start - at_end));
+      }
+      else if (at_end < 0.0)
+      {
+        hi = std::min(hi, at_start / (at_start - at_end));
+      }
+    };
+    clip(left_of_right[k], left_of_right[next]);
+    clip(right_of_left[k], right_of_left[next]);
+    if (lo > hi)
+    {
+      continue;
+    }
+    const double side_x = px[next] - px[k];
+    const double side_y = py[next] - py[k];
+    const double length_sq = side_x * side_x + side_y * side_y;
+    const double foot = length_sq > 0.0 ? -(px[k] * side_x + py[k] * side_y) / length_sq : 0.0;
+    const double s = std::clamp(foot, lo, hi);
+    nearest = std::min(nearest, std::hypot(px[k] + s * side_x, py[k] + s * side_y));
+  }
+  return nearest;
+}
+
 World::World(std::unique_ptr<mrpt::maps::COccupancyGridMap2D> grid, float free_below) : grid_(std::move(grid))
 {
   if (grid_)
@@ -303,31 +403,26 @@ World World::fromShapes(const std::vector<Wall>& walls, const std::vector<Box>& 
   {
     throw std::runtime_error("world: resolution must be > 0 and margin >= 0");
   }
-  // Each shape as a rectangle: centre, half sizes, yaw.
-  struct Rect
-  {
-    double cx, cy, hx, hy, yaw;
-  };
-  std::vector<Rect> rects;
+  std::vector<Rectangle> rects;
   for (const auto& w : walls)
   {
     const double length = std::hypot(w.x1 - w.x0, w.y1 - w.y0);
-    rects.push_back({0.5 * (w.x0 + w.x1), 0.5 * (w.y0 + w.y1), 0.5 * length, 0.5 * w.thickness,
-                     std::atan2(w.y1 - w.y0, w.x1 - w.x0)});
+    const double yaw = std::atan2(w.y1 - w.y0, w.x1 - w.x0);
+    rects.push_back(
+        {0.5 * (w.x0 + w.x1), 0.5 * (w.y0 + w.y1), 0.5 * length, 0.5 * w.thickness, std::cos(yaw), std::sin(yaw)});
   }
   for (const auto& b : boxes)
   {
-    rects.push_back({b.x, b.y, 0.5 * b.size_x, 0.5 * b.size_y, b.yaw});
+    rects.push_back({b.x, b.y, 0.5 * b.size_x, 0.5 * b.size_y, std::cos(b.yaw), std::sin(b.yaw)});
   }
   double lo_x = INF, lo_y = INF, hi_x = -INF, hi_y = -INF;
   for (const auto& r : rects)
   {
-    const double ex = std::abs(r.hx * std::cos(r.yaw)) + std::abs(r.hy * std::sin(r.yaw));
-    const double ey = std::abs(r.hx * std::sin(r.yaw)) + std::abs(r.hy * std::cos(r.yaw));
-    lo_x = std::min(lo_x, r.cx - ex);
-    hi_x = std::max(hi_x, r.cx + ex);
-    lo_y = std::min(lo_y, r.cy - ey);
-    hi_y = std::max(hi_y, r.cy + ey);
+    const auto box = boundingBox(r);
+    lo_x = std::min(lo_x, box[0]);
+    lo_y = std::min(lo_y, box[1]);
+    hi_x = std::max(hi_x, box[2]);
+    hi_y = std::max(hi_y, box[3]);
   }
   // Grid bounds on multiples of the resolution, so that axis-aligned walls on round coordinates have their faces
   // exactly on cell boundaries.
@@ -346,31 +441,166 @@ World World::fromShapes(const std::vector<Wall>& walls, const std::vector<Box>& 
   const int ny = static_cast<int>(grid->getSizeY());
   for (const auto& r : rects)
   {
-    const double c = std::cos(r.yaw);
-    const double s = std::sin(r.yaw);
-    const double ex = std::abs(r.hx * c) + std::abs(r.hy * s);
-    const double ey = std::abs(r.hx * s) + std::abs(r.hy * c);
-    const int x_begin = std::max(0, static_cast<int>(std::floor((r.cx - ex - gx0) / res)));
-    const int x_end = std::min(nx - 1, static_cast<int>(std::ceil((r.cx + ex - gx0) / res)));
-    const int y_begin = std::max(0, static_cast<int>(std::floor((r.cy - ey - gy0) / res)));
-    const int y_end = std::min(ny - 1, static_cast<int>(std::ceil((r.cy + ey - gy0) / res)));
+    const double c = r.cos_yaw;
+    const double s = r.sin_yaw;
+    const auto box = boundingBox(r);
+    const int x_begin = std::max(0, static_cast<int>(std::floor((box[0] - gx0) / res)));
+    const int x_end = std::min(nx - 1, static_cast<int>(std::ceil((box[2] - gx0) / res)));
+    const int y_begin = std::max(0, static_cast<int>(std::floor((box[1] - gy0) / res)));
+    const int y_end = std::min(ny - 1, static_cast<int>(std::ceil((box[3] - gy0) / res)));
     const double tolerance = 1e-9;  // centres exactly on a face count as inside
     for (int iy = y_begin; iy <= y_end; ++iy)
     {
       for (int ix = x_begin; ix <= x_end; ++ix)
       {
-        const double px = gx0 + (ix + 0.5) * res - r.cx;
-        const double py = gy0 + (iy + 0.5) * res - r.cy;
+        const double px = gx0 + (ix + 0.5) * res - r.centre_x;
+        const double py = gy0 + (iy + 0.5) * res - r.centre_y;
         const double u = c * px + s * py;
         const double v = -s * px + c * py;
-        if (std::abs(u) <= r.hx + tolerance && std::abs(v) <= r.hy + tolerance)
+        if (std::abs(u) <= r.half_x + tolerance && std::abs(v) <= r.half_y + tolerance)
         {
           grid->setCell(ix, iy, 0.0f);
         }
       }
     }
   }
-  return World(std::move(grid));
+  World world(std::move(grid));
+  world.shapes_ = std::move(rects);
+  world.indexShapes();
+  return world;
+}
+
+void World::indexShapes()
+{
+  double lo_x = INF, lo_y = INF, hi_x = -INF, hi_y = -INF;
+  for (const auto& r : shapes_)
+  {
+    const auto box = boundingBox(r);
+    lo_x = std::min(lo_x, box[0]);
+    lo_y = std::min(lo_y, box[1]);
+    hi_x = std::max(hi_x, box[2]);
+    hi_y = std::max(hi_y, box[3]);
+  }
+  bucket_size_ = SHAPE_BUCKET_SIZE;
+  bucket_min_x_ = lo_x;
+  bucket_min_y_ = lo_y;
+  buckets_x_ = std::max(1, static_cast<int>(std::ceil((hi_x - lo_x) / bucket_size_)));
+  buckets_y_ = std::max(1, static_cast<int>(std::ceil((hi_y - lo_y) / bucket_size_)));
+  auto bucket = [](double value, double origin, double size, int count) {
+    return std::clamp(static_cast<int>(std::floor((value - origin) / size)), 0, count - 1);
+  };
+  shape_buckets_.clear();
+  std::vector<unsigned> counts(static_cast<size_t>(buckets_x_) * buckets_y_ + 1, 0);
+  for (const auto& r : shapes_)
+  {
+    const auto box = boundingBox(r);
+    const BucketRange range{bucket(box[0], bucket_min_x_, bucket_size_, buckets_x_),
+                            bucket(box[1], bucket_min_y_, bucket_size_, buckets_y_),
+                            bucket(box[2], bucket_min_x_, bucket_size_, buckets_x_),
+                            bucket(box[3], bucket_min_y_, bucket_size_, buckets_y_)};
+    shape_buckets_.push_back(range);
+    for (int by = range.y0; by <= range.y1; ++by)
+    {
+      for (int bx = range.x0; bx <= range.x1; ++bx)
+      {
+        ++counts[static_cast<size_t>(by) * buckets_x_ + bx + 1];
+      }
+    }
+  }
+  // Compressed rows: bucket_start_ is the running sum of the counts; then each bucket is filled in order.
+  bucket_start_.assign(counts.size(), 0);
+  for (size_t b = 1; b < counts.size(); ++b)
+  {
+    bucket_start_[b] = bucket_start_[b - 1] + counts[b];
+  }
+  bucket_items_.assign(bucket_start_.back(), 0);
+  std::vector<unsigned> filled(bucket_start_.begin(), bucket_start_.end() - 1);
+  for (unsigned i = 0; i < shapes_.size(); ++i)
+  {
+    const BucketRange& range = shape_buckets_[i];
+    for (int by = range.y0; by <= range.y1; ++by)
+    {
+      for (int bx = range.x0; bx <= range.x1; ++bx)
+      {
+        bucket_items_[filled[static_cast<size_t>(by) * buckets_x_ + bx]++] = i;
+      }
+    }
+  }
+}
+
+template <typename Visit>
+void World::forShapesNear(double lo_x, double lo_y, double hi_x, double hi_y, Visit&& visit) const
+{
+  if (shapes_.empty())
+  {
+    return;
+  }
+  const double x0 = std::floor((lo_x - bucket_min_x_) / bucket_size_);
+  const double x1 = std::floor((hi_x - bucket_min_x_) / bucket_size_);
+  const double y0 = std::floor((lo_y - bucket_min_y_) / bucket_size_);
+  const double y1 = std::floor((hi_y - bucket_min_y_) / bucket_size_);
+  if (x1 < 0.0 || y1 < 0.0 || x0 >= buckets_x_ || y0 >= buckets_y_)
+  {
+    return;  // the box misses every shape's bounding box
+  }
+  const int bx0 = std::max(0, static_cast<int>(x0));
+  const int by0 = std::max(0, static_cast<int>(y0));
+  const int bx1 = std::min(buckets_x_ - 1, static_cast<int>(x1));
+  const int by1 = std::min(buckets_y_ - 1, static_cast<int>(y1));
+  for (int by = by0; by <= by1; ++by)
+  {
+    for (int bx = bx0; bx <= bx1; ++bx)
+    {
+      const size_t b = static_cast<size_t>(by) * buckets_x_ + bx;
+      for (unsigned k = bucket_start_[b]; k < bucket_start_[b + 1]; ++k)
+      {
+        const unsigned i = bucket_items_[k];
+        // A rectangle is listed in every bucket it covers: visit it only in the first of them inside the box.
+        const BucketRange& range = shape_buckets_[i];
+        if (bx == std::max(bx0, range.x0) && by == std::max(by0, range.y0))
+        {
+          visit(i);
+        }
+      }
+    }
+  }
+}
+
+double World::nearestShapeInCone(double x, double y, double heading, double half_width, double max_range) const
+{
+  if (shapes_.empty() || !(max_range >= 0.0))
+  {
+    return INF;
+  }
+  // Bounding box of the sector: the apex, the two edge ends, and the arc's extreme points along the axes.
+  double lo_x = x, lo_y = y, hi_x = x, hi_y = y;
+  auto include = [&](double angle) {
+    const double px = x + max_range * std::cos(angle);
+    const double py = y + max_range * std::sin(angle);
+    lo_x = std::min(lo_x, px);
+    lo_y = std::min(lo_y, py);
+    hi_x = std::max(hi_x, px);
+    hi_y = std::max(hi_y, py);
+  };
+  include(heading - half_width);
+  include(heading + half_width);
+  for (int quarter = 0; quarter < 4; ++quarter)
+  {
+    const double axis = quarter * 0.5 * M_PI;
+    if (std::abs(wrapAngle(axis - heading)) <= half_width)
+    {
+      include(axis);
+    }
+  }
+  double nearest = INF;
+  forShapesNear(lo_x, lo_y, hi_x, hi_y, [&](unsigned i) {
+    const Rectangle& rect = shapes_[i];
+    if (pointToRectangle(x, y, rect) < std::min(nearest, max_range + 1e-12))  // else it cannot be nearer
+    {
+      nearest = std::min(nearest, rectangleInCone(x, y, heading, half_width, rect));
+    }
+  });
+  return nearest <= max_range ? nearest : INF;
 }
 
 double World::castRay(double x, double y, double angle, double max_range) const
@@ -476,6 +706,18 @@ double World::clearanceLowerBound(double x, double y) const
 }
 
 double World::nearestObstacle(double x, double y, double reach) const
+{
+  if (shapes_.empty())
+  {
+    return nearestGridObstacle(x, y, reach);
+  }
+  double nearest = reach;
+  forShapesNear(x - reach, y - reach, x + reach, y + reach,
+                [&](unsigned i) { nearest = std::min(nearest, pointToRectangle(x, y, shapes_[i])); });
+  return nearest;
+}
+
+double World::nearestGridObstacle(double x, double y, double reach) const
 {
   if (!grid_)
   {
