@@ -10,16 +10,31 @@ namespace
 {
 constexpr double INF = std::numeric_limits<double>::infinity();
 
-// First intersection t >= 0 of the ray origin + t (cos a, sin a) with the disc, or +infinity.
-double rayDisc(double ox, double oy, double angle, const Disc& disc)
+// A cone's apex and the unit vectors of its clockwise (right) and counter-clockwise (left) edges, computed once
+// per reading rather than once per disc.
+struct Cone
 {
-  const double dx = std::cos(angle);
-  const double dy = std::sin(angle);
-  const double cx = disc.x - ox;
-  const double cy = disc.y - oy;
+  double x, y;
+  double right_x, right_y, left_x, left_y;
+};
+
+Cone makeCone(double x, double y, double heading, double half_width)
+{
+  return {x,
+          y,
+          std::cos(heading - half_width),
+          std::sin(heading - half_width),
+          std::cos(heading + half_width),
+          std::sin(heading + half_width)};
+}
+
+// First intersection t >= 0 of the ray t (dx, dy) (unit) with the disc of radius r centred at (cx, cy) relative to
+// the ray's origin, or +infinity.
+double rayDisc(double dx, double dy, double cx, double cy, double r)
+{
   const double along = cx * dx + cy * dy;
   const double across_sq = cx * cx + cy * cy - along * along;
-  const double r_sq = disc.radius * disc.radius;
+  const double r_sq = r * r;
   if (across_sq > r_sq)
   {
     return INF;
@@ -32,32 +47,45 @@ double rayDisc(double ox, double oy, double angle, const Disc& disc)
   }
   return along + half_chord >= 0.0 ? 0.0 : INF;  // origin inside the disc, or the disc is behind
 }
+
+double discInCone(const Cone& cone, const Disc& disc)
+{
+  const double cx = disc.x - cone.x;
+  const double cy = disc.y - cone.y;
+  const double centre_sq = cx * cx + cy * cy;
+  if (centre_sq <= disc.radius * disc.radius)
+  {
+    return 0.0;
+  }
+  // Signed distances of the centre from the edges' lines, positive inside (the cone, under 180 deg, is the
+  // intersection of the two half-planes).
+  const double inside_right = cone.right_x * cy - cone.right_y * cx;
+  const double inside_left = cx * cone.left_y - cy * cone.left_x;
+  if (inside_right < -disc.radius || inside_left < -disc.radius)
+  {
+    return INF;  // wholly beyond one edge's line
+  }
+  // The distance to the origin restricted to the disc is smallest along the direction of the centre; if that
+  // direction is inside the cone it is the answer, otherwise the minimum lies on one of the cone's edges.
+  if (inside_right >= 0.0 && inside_left >= 0.0)
+  {
+    return std::sqrt(centre_sq) - disc.radius;
+  }
+  return std::min(rayDisc(cone.right_x, cone.right_y, cx, cy, disc.radius),
+                  rayDisc(cone.left_x, cone.left_y, cx, cy, disc.radius));
+}
 }  // namespace
 
 double discInCone(double origin_x, double origin_y, double heading, double half_width, const Disc& disc)
 {
-  const double cx = disc.x - origin_x;
-  const double cy = disc.y - origin_y;
-  const double centre_distance = std::hypot(cx, cy);
-  if (centre_distance <= disc.radius)
-  {
-    return 0.0;
-  }
-  // The distance to the origin restricted to the disc is smallest along the direction of the centre; if that
-  // direction is inside the cone it is the answer, otherwise the minimum lies on one of the cone's edges.
-  const double bearing = wrapAngle(std::atan2(cy, cx) - heading);
-  if (std::abs(bearing) <= half_width)
-  {
-    return centre_distance - disc.radius;
-  }
-  return std::min(rayDisc(origin_x, origin_y, heading - half_width, disc),
-                  rayDisc(origin_x, origin_y, heading + half_width, disc));
+  return discInCone(makeCone(origin_x, origin_y, heading, half_width), disc);
 }
 
 double sonarEcho(const World& world, const std::vector<Disc>& discs, size_t own_disc, const Pose2D& sensor,
                  const SonarConfig& config)
 {
   const double half_width = 0.5 * config.beam_width;
+  const Cone cone = makeCone(sensor.x, sensor.y, sensor.theta, half_width);
   double nearest = INF;
   for (size_t i = 0; i < discs.size(); ++i)
   {
@@ -66,12 +94,15 @@ double sonarEcho(const World& world, const std::vector<Disc>& discs, size_t own_
       continue;
     }
     const Disc& disc = discs[i];
-    // Cheap reject before the exact cone test.
-    if (std::hypot(disc.x - sensor.x, disc.y - sensor.y) - disc.radius > config.max_range)
+    // Cheap reject before the exact cone test: beyond the range, or no nearer than the best echo so far.
+    const double dx = disc.x - sensor.x;
+    const double dy = disc.y - sensor.y;
+    const double reach = std::min(config.max_range, nearest) + disc.radius;
+    if (dx * dx + dy * dy > reach * reach)
     {
       continue;
     }
-    nearest = std::min(nearest, discInCone(sensor.x, sensor.y, sensor.theta, half_width, disc));
+    nearest = std::min(nearest, discInCone(cone, disc));
   }
   if (world.hasShapes() && !config.grid_rays_on_shapes)
   {

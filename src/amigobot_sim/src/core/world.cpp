@@ -1,7 +1,5 @@
 #include "amigobot_sim/world.h"
 
-#include "amigobot_sim/geometry.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -265,7 +263,21 @@ double pointToRectangle(double x, double y, const Rectangle& rect)
   return std::hypot(std::max(along - rect.half_x, 0.0), std::max(across - rect.half_y, 0.0));
 }
 
-double rectangleInCone(double origin_x, double origin_y, double heading, double half_width, const Rectangle& rect)
+namespace
+{
+// The unit vectors of a cone's clockwise (right) and counter-clockwise (left) edges.
+struct ConeEdges
+{
+  double right_x, right_y, left_x, left_y;
+};
+
+ConeEdges coneEdges(double heading, double half_width)
+{
+  return {std::cos(heading - half_width), std::sin(heading - half_width), std::cos(heading + half_width),
+          std::sin(heading + half_width)};
+}
+
+double rectangleInEdges(double origin_x, double origin_y, const ConeEdges& cone, const Rectangle& rect)
 {
   if (pointToRectangle(origin_x, origin_y, rect) == 0.0)
   {
@@ -274,18 +286,14 @@ double rectangleInCone(double origin_x, double origin_y, double heading, double 
   // The origin is outside, so the nearest point of rectangle-and-cone lies on the rectangle's boundary (from a point
   // inside the rectangle on a cone edge one can still move toward the origin): clip each side to the cone, which
   // for half_width < pi / 2 is the intersection of two half-planes, and take the nearest point of what remains.
-  const double right_x = std::cos(heading - half_width);
-  const double right_y = std::sin(heading - half_width);
-  const double left_x = std::cos(heading + half_width);
-  const double left_y = std::sin(heading + half_width);
   const auto corner = corners(rect);
   std::array<double, 4> px{}, py{}, left_of_right{}, right_of_left{};
   for (int k = 0; k < 4; ++k)
   {
     px[k] = corner[k][0] - origin_x;
     py[k] = corner[k][1] - origin_y;
-    left_of_right[k] = cross(right_x, right_y, px[k], py[k]);  // >= 0: not beyond the clockwise edge
-    right_of_left[k] = cross(px[k], py[k], left_x, left_y);    // >= 0: not beyond the counter-clockwise edge
+    left_of_right[k] = cross(cone.right_x, cone.right_y, px[k], py[k]);  // >= 0: not beyond the clockwise edge
+    right_of_left[k] = cross(px[k], py[k], cone.left_x, cone.left_y);    // >= 0: not beyond the other edge
   }
   double nearest = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 4; ++k)
@@ -321,6 +329,12 @@ double rectangleInCone(double origin_x, double origin_y, double heading, double 
     nearest = std::min(nearest, std::hypot(px[k] + s * side_x, py[k] + s * side_y));
   }
   return nearest;
+}
+}  // namespace
+
+double rectangleInCone(double origin_x, double origin_y, double heading, double half_width, const Rectangle& rect)
+{
+  return rectangleInEdges(origin_x, origin_y, coneEdges(heading, half_width), rect);
 }
 
 World::World(std::unique_ptr<mrpt::maps::COccupancyGridMap2D> grid, float free_below) : grid_(std::move(grid))
@@ -573,31 +587,34 @@ double World::nearestShapeInCone(double x, double y, double heading, double half
     return INF;
   }
   // Bounding box of the sector: the apex, the two edge ends, and the arc's extreme points along the axes.
-  double lo_x = x, lo_y = y, hi_x = x, hi_y = y;
-  auto include = [&](double angle) {
-    const double px = x + max_range * std::cos(angle);
-    const double py = y + max_range * std::sin(angle);
-    lo_x = std::min(lo_x, px);
-    lo_y = std::min(lo_y, py);
-    hi_x = std::max(hi_x, px);
-    hi_y = std::max(hi_y, py);
-  };
-  include(heading - half_width);
-  include(heading + half_width);
-  for (int quarter = 0; quarter < 4; ++quarter)
+  const ConeEdges cone = coneEdges(heading, half_width);
+  double lo_x = std::min({x, x + max_range * cone.right_x, x + max_range * cone.left_x});
+  double hi_x = std::max({x, x + max_range * cone.right_x, x + max_range * cone.left_x});
+  double lo_y = std::min({y, y + max_range * cone.right_y, y + max_range * cone.left_y});
+  double hi_y = std::max({y, y + max_range * cone.right_y, y + max_range * cone.left_y});
+  // An axis direction u is inside the cone when it is not beyond either edge: cross(right, u) >= 0 <= cross(u, left).
+  if (-cone.right_y >= 0.0 && cone.left_y >= 0.0)
   {
-    const double axis = quarter * 0.5 * M_PI;
-    if (std::abs(wrapAngle(axis - heading)) <= half_width)
-    {
-      include(axis);
-    }
+    hi_x = x + max_range;  // +x
+  }
+  if (cone.right_y >= 0.0 && -cone.left_y >= 0.0)
+  {
+    lo_x = x - max_range;  // -x
+  }
+  if (cone.right_x >= 0.0 && -cone.left_x >= 0.0)
+  {
+    hi_y = y + max_range;  // +y
+  }
+  if (-cone.right_x >= 0.0 && cone.left_x >= 0.0)
+  {
+    lo_y = y - max_range;  // -y
   }
   double nearest = INF;
   forShapesNear(lo_x, lo_y, hi_x, hi_y, [&](unsigned i) {
     const Rectangle& rect = shapes_[i];
     if (pointToRectangle(x, y, rect) < std::min(nearest, max_range + 1e-12))  // else it cannot be nearer
     {
-      nearest = std::min(nearest, rectangleInCone(x, y, heading, half_width, rect));
+      nearest = std::min(nearest, rectangleInEdges(x, y, cone, rect));
     }
   });
   return nearest <= max_range ? nearest : INF;
