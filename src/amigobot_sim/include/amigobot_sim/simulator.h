@@ -191,6 +191,7 @@ private:
   std::vector<Odometry> odometry_;
   std::vector<std::vector<char>> robot_contacts_;  ///< pairwise contact state, [i][j] with i < j
   std::vector<char> wall_contacts_;
+  std::vector<char> pair_touch_;  ///< step's scratch: pairs that touched in this step, [i * n + j]
   std::mt19937_64 sonar_noise_;
   std::normal_distribution<double> unit_normal_{0.0, 1.0};
   uint64_t steps_{0};

@@ -36,6 +36,17 @@ struct Rectangle
   double centre_x, centre_y, half_x, half_y, cos_yaw, sin_yaw;
 };
 
+/// A cone (a sonar beam) in the plane: apex [m] and the unit vectors of its clockwise (right) and counter-clockwise
+/// (left) edges; its half angle is below pi / 2, so it is the intersection of the two edges' inner half-planes.
+struct Cone
+{
+  double x, y;
+  double right_x, right_y, left_x, left_y;
+};
+
+/// The cone with apex (x, y) and half angle half_width [rad] (< pi / 2) around `heading` [rad].
+Cone makeCone(double x, double y, double heading, double half_width);
+
 /// Distance [m] from the point (x, y) to the rectangle (0 inside it).
 double pointToRectangle(double x, double y, const Rectangle& rect);
 
@@ -94,6 +105,7 @@ public:
   /// half_width (< pi / 2) around `heading` and within max_range [m], or +infinity when there is none (also in a
   /// world without shapes). 0 when (x, y) is inside a rectangle. The cone's continuous minimum: no sampled rays.
   double nearestShapeInCone(double x, double y, double heading, double half_width, double max_range) const;
+  double nearestShapeInCone(const Cone& cone, double max_range) const;
 
 private:
   void buildMasks(float free_below);

@@ -6,6 +6,10 @@ namespace amigobot_sim
 {
 double wrapAngle(double angle)
 {
+  if (angle > -M_PI && angle <= M_PI)
+  {
+    return angle;  // what remainder() would return, without its cost (most angles are already wrapped)
+  }
   double wrapped = std::remainder(angle, 2.0 * M_PI);  // [-pi, pi]
   if (wrapped <= -M_PI)
   {

@@ -443,7 +443,8 @@ void Simulator::step()
   const size_t n = robots_.size();
   std::vector<char> reverted(n, 0);
   std::vector<char> wall_touch(n, 0);
-  std::vector<std::vector<char>> pair_touch(n, std::vector<char>(n, 0));
+  pair_touch_.assign(n * n, 0);  // [i * n + j], i < j; a member so that a step allocates no n rows
+  auto pair_touch = [this, n](size_t i, size_t j) -> char& { return pair_touch_[i * n + j]; };
   auto revert = [&](size_t i) {
     if (!reverted[i])
     {
@@ -457,6 +458,7 @@ void Simulator::step()
     return false;
   };
   const double contact_distance = 2.0 * config_.robot_radius;
+  const double contact_distance_sq_margin = contact_distance * contact_distance * (1.0 + 1e-9);
   for (size_t pass = 0; pass <= n; ++pass)
   {
     bool changed = false;
@@ -470,7 +472,13 @@ void Simulator::step()
         }
         const Pose2D& a = robots_[i].ground_truth;
         const Pose2D& b = robots_[j].ground_truth;
-        const double distance = std::hypot(a.x - b.x, a.y - b.y);
+        const double dx = a.x - b.x;
+        const double dy = a.y - b.y;
+        if (dx * dx + dy * dy > contact_distance_sq_margin)
+        {
+          continue;  // clearly apart: skip the exact (and costly) hypot below, which decides at the boundary
+        }
+        const double distance = std::hypot(dx, dy);
         if (distance >= contact_distance)
         {
           continue;
@@ -480,7 +488,7 @@ void Simulator::step()
         const double distance_before = std::hypot(a0.x - b0.x, a0.y - b0.y);
         if (distance < distance_before - 1e-12)
         {
-          pair_touch[i][j] = 1;
+          pair_touch(i, j) = 1;
           changed = revert(i) || changed;
           changed = revert(j) || changed;
         }
@@ -536,9 +544,9 @@ void Simulator::step()
         continue;
       }
       const bool pair_now =
-          pair_touch[i][j] || (robot_contacts_[i][j] && distance2d(robots_[i].ground_truth, robots_[j].ground_truth) <
+          pair_touch(i, j) || (robot_contacts_[i][j] && distance2d(robots_[i].ground_truth, robots_[j].ground_truth) <
                                                             contact_distance + CONTACT_RELEASE);
-      if (pair_touch[i][j] && !robot_contacts_[i][j])
+      if (pair_touch(i, j) && !robot_contacts_[i][j])
       {
         new_collisions_.push_back({time(), i, static_cast<long>(j)});
         ++robots_[i].collisions;

@@ -10,24 +10,6 @@ namespace
 {
 constexpr double INF = std::numeric_limits<double>::infinity();
 
-// A cone's apex and the unit vectors of its clockwise (right) and counter-clockwise (left) edges, computed once
-// per reading rather than once per disc.
-struct Cone
-{
-  double x, y;
-  double right_x, right_y, left_x, left_y;
-};
-
-Cone makeCone(double x, double y, double heading, double half_width)
-{
-  return {x,
-          y,
-          std::cos(heading - half_width),
-          std::sin(heading - half_width),
-          std::cos(heading + half_width),
-          std::sin(heading + half_width)};
-}
-
 // First intersection t >= 0 of the ray t (dx, dy) (unit) with the disc of radius r centred at (cx, cy) relative to
 // the ray's origin, or +infinity.
 double rayDisc(double dx, double dy, double cx, double cy, double r)
@@ -107,8 +89,7 @@ double sonarEcho(const World& world, const std::vector<Disc>& discs, size_t own_
   if (world.hasShapes() && !config.grid_rays_on_shapes)
   {
     // The whole cone at once, on the exact rectangles: the continuous limit of the ray fan below.
-    nearest = std::min(nearest, world.nearestShapeInCone(sensor.x, sensor.y, sensor.theta, half_width,
-                                                         std::min(config.max_range, nearest)));
+    nearest = std::min(nearest, world.nearestShapeInCone(cone, std::min(config.max_range, nearest)));
   }
   // Skip the rays when no obstacle can be within reach of the transducer at all (one distance-transform lookup).
   else if (!world.empty() && world.clearanceLowerBound(sensor.x, sensor.y) < std::min(config.max_range, nearest))

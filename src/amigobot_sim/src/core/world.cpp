@@ -260,25 +260,27 @@ double pointToRectangle(double x, double y, const Rectangle& rect)
   const double dy = y - rect.centre_y;
   const double along = std::abs(rect.cos_yaw * dx + rect.sin_yaw * dy);  // in the rectangle's own frame
   const double across = std::abs(-rect.sin_yaw * dx + rect.cos_yaw * dy);
-  return std::hypot(std::max(along - rect.half_x, 0.0), std::max(across - rect.half_y, 0.0));
+  const double out_x = std::max(along - rect.half_x, 0.0);
+  const double out_y = std::max(across - rect.half_y, 0.0);
+  return std::sqrt(out_x * out_x + out_y * out_y);  // not std::hypot: slower, and no overflow to guard against
+}
+
+Cone makeCone(double x, double y, double heading, double half_width)
+{
+  return {x,
+          y,
+          std::cos(heading - half_width),
+          std::sin(heading - half_width),
+          std::cos(heading + half_width),
+          std::sin(heading + half_width)};
 }
 
 namespace
 {
-// The unit vectors of a cone's clockwise (right) and counter-clockwise (left) edges.
-struct ConeEdges
+double rectangleInCone(const Cone& cone, const Rectangle& rect)
 {
-  double right_x, right_y, left_x, left_y;
-};
-
-ConeEdges coneEdges(double heading, double half_width)
-{
-  return {std::cos(heading - half_width), std::sin(heading - half_width), std::cos(heading + half_width),
-          std::sin(heading + half_width)};
-}
-
-double rectangleInEdges(double origin_x, double origin_y, const ConeEdges& cone, const Rectangle& rect)
-{
+  const double origin_x = cone.x;
+  const double origin_y = cone.y;
   if (pointToRectangle(origin_x, origin_y, rect) == 0.0)
   {
     return 0.0;
@@ -326,7 +328,9 @@ double rectangleInEdges(double origin_x, double origin_y, const ConeEdges& cone,
     const double length_sq = side_x * side_x + side_y * side_y;
     const double foot = length_sq > 0.0 ? -(px[k] * side_x + py[k] * side_y) / length_sq : 0.0;
     const double s = std::clamp(foot, lo, hi);
-    nearest = std::min(nearest, std::hypot(px[k] + s * side_x, py[k] + s * side_y));
+    const double near_x = px[k] + s * side_x;
+    const double near_y = py[k] + s * side_y;
+    nearest = std::min(nearest, std::sqrt(near_x * near_x + near_y * near_y));
   }
   return nearest;
 }
@@ -334,7 +338,7 @@ double rectangleInEdges(double origin_x, double origin_y, const ConeEdges& cone,
 
 double rectangleInCone(double origin_x, double origin_y, double heading, double half_width, const Rectangle& rect)
 {
-  return rectangleInEdges(origin_x, origin_y, coneEdges(heading, half_width), rect);
+  return rectangleInCone(makeCone(origin_x, origin_y, heading, half_width), rect);
 }
 
 World::World(std::unique_ptr<mrpt::maps::COccupancyGridMap2D> grid, float free_below) : grid_(std::move(grid))
@@ -582,12 +586,18 @@ void World::forShapesNear(double lo_x, double lo_y, double hi_x, double hi_y, Vi
 
 double World::nearestShapeInCone(double x, double y, double heading, double half_width, double max_range) const
 {
+  return nearestShapeInCone(makeCone(x, y, heading, half_width), max_range);
+}
+
+double World::nearestShapeInCone(const Cone& cone, double max_range) const
+{
   if (shapes_.empty() || !(max_range >= 0.0))
   {
     return INF;
   }
+  const double x = cone.x;
+  const double y = cone.y;
   // Bounding box of the sector: the apex, the two edge ends, and the arc's extreme points along the axes.
-  const ConeEdges cone = coneEdges(heading, half_width);
   double lo_x = std::min({x, x + max_range * cone.right_x, x + max_range * cone.left_x});
   double hi_x = std::max({x, x + max_range * cone.right_x, x + max_range * cone.left_x});
   double lo_y = std::min({y, y + max_range * cone.right_y, y + max_range * cone.left_y});
@@ -614,7 +624,7 @@ double World::nearestShapeInCone(double x, double y, double heading, double half
     const Rectangle& rect = shapes_[i];
     if (pointToRectangle(x, y, rect) < std::min(nearest, max_range + 1e-12))  // else it cannot be nearer
     {
-      nearest = std::min(nearest, rectangleInEdges(x, y, cone, rect));
+      nearest = std::min(nearest, rectangleInCone(cone, rect));
     }
   });
   return nearest <= max_range ? nearest : INF;
