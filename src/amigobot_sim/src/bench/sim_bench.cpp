@@ -72,13 +72,15 @@ double seconds(std::chrono::steady_clock::time_point since)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// Core alone: returns the wall time of sim_seconds of simulation.
+// Core alone: returns the wall time of sim_seconds of simulation. grid_fan: the sonar casts its ray fan on the
+// grid even in a shapes world (the model before the exact cone), for comparison.
 double runCore(int count, Layout kind, double sim_seconds, double sonar_rate,
-               const std::shared_ptr<const amigobot_sim::World>& world)
+               const std::shared_ptr<const amigobot_sim::World>& world, bool grid_fan = false)
 {
   amigobot_sim::SimulatorConfig config;
   config.step = STEP;
   config.sonar.rate = sonar_rate;
+  config.sonar.grid_rays_on_shapes = grid_fan;
   amigobot_sim::Simulator sim(config, layout(count, kind), world);
   const auto start = std::chrono::steady_clock::now();
   const auto steps = static_cast<uint64_t>(std::llround(sim_seconds / STEP));
@@ -157,10 +159,15 @@ int main(int argc, char** argv)
     // Best of REPEATS: the machine is shared, and the minimum is the least disturbed measurement.
     double physics_wall = 1e300;
     double core_wall = 1e300;
+    double grid_fan_wall = 1e300;
     for (int r = 0; r < REPEATS; ++r)
     {
       physics_wall = std::min(physics_wall, runCore(count, kind, sim_seconds, 0.0, world));
       core_wall = std::min(core_wall, runCore(count, kind, sim_seconds, SONAR_RATE, world));
+      if (world->hasShapes())
+      {
+        grid_fan_wall = std::min(grid_fan_wall, runCore(count, kind, sim_seconds, SONAR_RATE, world, true));
+      }
     }
 
     const std::string ns = "bench_n" + std::to_string(count);
@@ -233,6 +240,11 @@ int main(int argc, char** argv)
     std::printf("%6d | %10.1fx %11.1fx %11.1fx | %8.0f%% %8.0f%% %8.0f%%\n", count, sim_seconds / physics_wall,
                 sim_seconds / core_wall, sim_seconds / full_wall, 100.0 * physics_share,
                 100.0 * (core_share - physics_share), 100.0 * (1.0 - core_share));
+    if (world->hasShapes())
+    {
+      std::printf("       | core+sonar with the grid's ray fan instead of the exact cone (the former model): %.1fx\n",
+                  sim_seconds / grid_fan_wall);
+    }
     if (spinner)
     {
       spinner->stop();
