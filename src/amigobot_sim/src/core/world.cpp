@@ -627,7 +627,11 @@ double World::nearestShapeInCone(const Cone& cone, double max_range) const
       nearest = std::min(nearest, rectangleInCone(cone, rect));
     }
   });
-  return nearest <= max_range ? nearest : INF;
+  if (nearest > max_range)
+  {
+    return INF;
+  }
+  return nearest;
 }
 
 double World::castRay(double x, double y, double angle, double max_range) const
