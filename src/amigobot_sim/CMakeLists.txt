@@ -76,7 +76,11 @@ target_compile_options(${PROJECT_NAME}_core PRIVATE ${OWN_WARNINGS})
 # Thin ROS shell: the SimulatorRos class and its nodelet (library), the node, and the benchmark.
 add_library(${PROJECT_NAME}_ros
   src/ros/simulator_nodelet.cpp
+  src/ros/simulator_parameters.cpp
+  src/ros/simulator_publishing.cpp
   src/ros/simulator_ros.cpp
+  src/ros/simulator_services.cpp
+  src/ros/simulator_start.cpp
   src/ros/sync_stepping.cpp
 )
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})

@@ -1,7 +1,10 @@
 // ROS shell around amigobot_sim::Simulator: parameters, per-robot topics/services (docs/architecture.md, topics and
 // parameters), /clock, tf, /map, diagnostics, the start-paused wait and the pacing thread (real time x rate_factor,
 // flat out, or lock-step by service). Used by both the node (amigobot_sim_node) and the nodelet
-// (amigobot_sim/Simulator).
+// (amigobot_sim/Simulator). Its members are defined in src/ros/, one file a job: simulator_ros.cpp (construction,
+// init), simulator_parameters.cpp (readParameters), simulator_services.cpp (services, cmd_vel),
+// simulator_publishing.cpp (advertise and every publish*), simulator_start.cpp (the start-paused wait, the pacing
+// thread's hooks and the step: the stepping protocol) and sync_stepping.cpp (sync mode's periods).
 #ifndef AMIGOBOT_SIM_ROS_SIMULATOR_ROS_H
 #define AMIGOBOT_SIM_ROS_SIMULATOR_ROS_H
 
@@ -110,6 +113,8 @@ private:
   void stepAndPublish();  // caller holds the step lock
   void publishClock();
   void publishStates();
+  /// The last step's sonar readings, on the transducers' topics that have subscribers.
+  void publishSonar();
   void publishDiagnostics();
   void publishCollisions();
   /// ~closest_wall (std_msgs/Float64, latched): the smallest surface distance [m] of any robot to a wall or box so
