@@ -47,13 +47,14 @@ target_compile_options(${PROJECT_NAME}_core PRIVATE ${FC_WARNINGS})
 add_library(${PROJECT_NAME}_ros
   src/ros/centralized_controller_ros.cpp
   src/ros/common.cpp
-  src/ros/sync_port.cpp
   src/ros/formation_sequencer.cpp
   src/ros/link_emulator.cpp
   src/ros/nodelets.cpp
   src/ros/observer_controller_ros.cpp
+  src/ros/parameter_reader.cpp
   src/ros/platoon_broadcaster.cpp
   src/ros/safety_layer_ros.cpp
+  src/ros/sync_port.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})

@@ -1,40 +1,12 @@
 #include "formation_control/ros/common.h"
 
-#include "formation_control/parameter_rules.h"
-
 #include <algorithm>
 #include <cmath>
-#include <optional>
 
 namespace formation_control
 {
 namespace
 {
-// A parameter's value in words, for a message that it has the wrong type.
-std::string shown(XmlRpc::XmlRpcValue& raw)
-{
-  switch (raw.getType())
-  {
-    case XmlRpc::XmlRpcValue::TypeString:
-      return "the string '" + static_cast<std::string>(raw) + "'";
-    case XmlRpc::XmlRpcValue::TypeBoolean:
-      return static_cast<bool>(raw) ? "true" : "false";
-    case XmlRpc::XmlRpcValue::TypeInt:
-      return "the integer " + std::to_string(static_cast<int>(raw));
-    case XmlRpc::XmlRpcValue::TypeDouble: {
-      std::ostringstream out;
-      out << "the number " << static_cast<double>(raw);
-      return out.str();
-    }
-    case XmlRpc::XmlRpcValue::TypeArray:
-      return "a list of " + std::to_string(raw.size()) + " entries";
-    case XmlRpc::XmlRpcValue::TypeStruct:
-      return "a dictionary";
-    default:
-      return "a value of another type";
-  }
-}
-
 /// The private parameter `name`, else the global `global_name`: true when one is set. A value of another type
 /// than T is a ConfigurationError naming the parameter (it would otherwise read as "not set").
 template <typename T>
@@ -50,7 +22,7 @@ bool getDesignParam(const ros::NodeHandle& pnh, const std::string& name, const s
     }
     if (raw.getType() != type)
     {
-      throw ConfigurationError("parameter " + resolved + " must be " + expected + ", got " + shown(raw));
+      throw ConfigurationError("parameter " + resolved + " must be " + expected + ", got " + shownValue(raw));
     }
     return ros::param::get(resolved, *value);
   }
@@ -121,187 +93,6 @@ Design loadDesignParameter(const ros::NodeHandle& pnh, const ReadOptions& option
     }
   }
   return design;
-}
-
-bool ParameterReader::get(const std::string& name, XmlRpc::XmlRpcValue* raw) const
-{
-  return pnh_.getParam(name, *raw);
-}
-
-void ParameterReader::fail(const std::string& name, const std::string& rule)
-{
-  if (!rule.empty())
-  {
-    problems_ << "parameter " << pnh_.resolveName(name) << " " << rule << "\n";
-  }
-}
-
-void ParameterReader::throwIfAnyProblem() const
-{
-  std::string problems = problems_.str();
-  if (!problems.empty())
-  {
-    problems.pop_back();  // the last newline
-    throw ConfigurationError(problems);
-  }
-}
-
-namespace
-{
-/// An XML-RPC int or double as a double (rosparam writes 1 as an int); nothing for any other type.
-std::optional<double> asNumber(XmlRpc::XmlRpcValue& raw)
-{
-  if (raw.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-  {
-    return static_cast<double>(raw);
-  }
-  if (raw.getType() == XmlRpc::XmlRpcValue::TypeInt)
-  {
-    return static_cast<int>(raw);
-  }
-  return std::nullopt;
-}
-}  // namespace
-
-bool ParameterReader::getOfType(const std::string& name, XmlRpc::XmlRpcValue::Type type, const char* expected,
-                                XmlRpc::XmlRpcValue* raw)
-{
-  if (!get(name, raw))
-  {
-    return false;
-  }
-  if (raw->getType() != type)
-  {
-    fail(name, std::string("must be ") + expected + ", got " + shown(*raw));
-    return false;
-  }
-  return true;
-}
-
-double ParameterReader::number(const std::string& name, double default_value)
-{
-  XmlRpc::XmlRpcValue raw;
-  if (!get(name, &raw))
-  {
-    return default_value;
-  }
-  const std::optional<double> value = asNumber(raw);
-  if (!value)
-  {
-    fail(name, "must be a number, got " + shown(raw));
-    return default_value;
-  }
-  if (!std::isfinite(*value))
-  {
-    fail(name, "must be finite");
-    return default_value;
-  }
-  return *value;
-}
-
-double ParameterReader::positiveNumber(const std::string& name, double default_value)
-{
-  const double value = number(name, default_value);
-  const std::string rule = positiveNumberRule(value);
-  fail(name, rule);
-  return rule.empty() ? value : default_value;
-}
-
-int ParameterReader::integer(const std::string& name, int default_value)
-{
-  XmlRpc::XmlRpcValue raw;
-  return getOfType(name, XmlRpc::XmlRpcValue::TypeInt, "an integer", &raw) ? static_cast<int>(raw) : default_value;
-}
-
-bool ParameterReader::boolean(const std::string& name, bool default_value)
-{
-  XmlRpc::XmlRpcValue raw;
-  return getOfType(name, XmlRpc::XmlRpcValue::TypeBoolean, "true or false", &raw) ? static_cast<bool>(raw) :
-                                                                                    default_value;
-}
-
-std::string ParameterReader::text(const std::string& name, const std::string& default_value)
-{
-  XmlRpc::XmlRpcValue raw;
-  return getOfType(name, XmlRpc::XmlRpcValue::TypeString, "a string", &raw) ? static_cast<std::string>(raw) :
-                                                                              default_value;
-}
-
-std::string ParameterReader::choice(const std::string& name, const std::string& default_value,
-                                    const std::vector<std::string>& allowed)
-{
-  const std::string value = text(name, default_value);
-  const std::string rule = choiceRule(value, allowed);
-  fail(name, rule);
-  return rule.empty() ? value : default_value;
-}
-
-std::vector<double> ParameterReader::numbers(const std::string& name, const std::vector<double>& default_value,
-                                             std::size_t size, const std::string& meaning)
-{
-  XmlRpc::XmlRpcValue raw;
-  if (!get(name, &raw))
-  {
-    return default_value;
-  }
-  const std::string rule = "must be a list of " + std::to_string(size) + " finite numbers " + meaning;
-  if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray || static_cast<std::size_t>(raw.size()) != size)
-  {
-    fail(name, rule + ", got " + shown(raw));
-    return default_value;
-  }
-  std::vector<double> values(size);
-  for (int j = 0; j < raw.size(); ++j)
-  {
-    const std::optional<double> value = asNumber(raw[j]);
-    if (!value || !std::isfinite(*value))
-    {
-      fail(name, rule + ", got " + shown(raw));
-      return default_value;
-    }
-    values[j] = *value;
-  }
-  return values;
-}
-
-std::vector<std::vector<double>> ParameterReader::numberRows(const std::string& name, std::size_t width,
-                                                             const std::string& meaning)
-{
-  XmlRpc::XmlRpcValue raw;
-  if (!get(name, &raw))
-  {
-    return {};
-  }
-  const std::string rule =
-      "must be a list of lists of " + std::to_string(width) + " finite numbers " + meaning + " (e.g. [] for none)";
-  if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray)
-  {
-    fail(name, rule + ", got " + shown(raw));
-    return {};
-  }
-  std::vector<std::vector<double>> rows;
-  for (int i = 0; i < raw.size(); ++i)
-  {
-    XmlRpc::XmlRpcValue& row = raw[i];
-    if (row.getType() != XmlRpc::XmlRpcValue::TypeArray || static_cast<std::size_t>(row.size()) != width)
-    {
-      fail(name, rule + ", got " + shown(raw));
-      return {};
-    }
-    std::vector<double> values(width);
-    for (int j = 0; j < row.size(); ++j)
-    {
-      const std::optional<double> value = asNumber(row[j]);
-      if (!value || !std::isfinite(*value))
-      {
-        fail(name, rule + ", got " + shown(raw));
-        return {};
-      }
-      values[j] = *value;
-    }
-    rows.push_back(values);
-  }
-  return rows;
 }
 
 PlatoonBroadcast fromMessage(const PlatoonState& msg)

@@ -13,6 +13,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 namespace formation_control
 {
@@ -141,6 +142,46 @@ TEST(ParameterTypes, TheSequencerRefusesAWrongTypeNamingTheParameter)
                "formation_sequencer/run_schedule must be true or false");
   EXPECT_NAMES(refusal<FormationSequencer>(ns, pnh, {{"time_origin", XmlRpc::XmlRpcValue(0.0)}}),
                "formation_sequencer/time_origin must be a string");
+}
+
+// The reader itself, as the simulator and the driver use it: in-place defaults, a list of strings, a core's rule
+// lines, every problem at once with the full name.
+TEST(ParameterTypes, TheReaderCollectsEveryProblemWithTheFullName)
+{
+  ros::NodeHandle pnh("/types/reader");
+  XmlRpc::XmlRpcValue nodes;
+  nodes[0] = std::string("/robot1/observer_controller");
+  nodes[1] = 3;
+  XmlRpc::XmlRpcValue names;
+  names[0] = std::string("a");
+  names[1] = std::string("b");
+  pnh.setParam("nodes", nodes);
+  pnh.setParam("names", names);
+  pnh.setParam("rate", std::string("fast"));
+  pnh.setParam("step", 2);
+  ParameterReader params(pnh);
+  double step = 0.01;
+  step = params.number("step", step);
+  EXPECT_EQ(step, 2.0);  // an integer is a number
+  EXPECT_EQ(params.number("unset", 0.5), 0.5);
+  EXPECT_EQ(params.number("rate", 1.0), 1.0);  // the default, and a problem
+  EXPECT_EQ(params.texts("names", {}), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(params.texts("nodes", {"x"}), std::vector<std::string>{"x"});
+  EXPECT_EQ(params.texts("unset", {"x"}), std::vector<std::string>{"x"});
+  params.failEach("step must be at most 0.1 s\nseed must be an integer >= 0\n");
+  EXPECT_EQ(params.problems(),
+            "parameter /types/reader/rate must be a number, got the string 'fast'\n"
+            "parameter /types/reader/nodes must be a list of strings, got a list of 2 entries\n"
+            "parameter /types/reader/step must be at most 0.1 s\n"
+            "parameter /types/reader/seed must be an integer >= 0");
+  EXPECT_THROW(params.throwIfAnyProblem(), ConfigurationError);
+  for (const char* name : {"nodes", "names", "rate", "step"})
+  {
+    pnh.deleteParam(name);
+  }
+  ParameterReader clean(pnh);
+  EXPECT_EQ(clean.problems(), "");
+  EXPECT_NO_THROW(clean.throwIfAnyProblem());
 }
 
 TEST(ParameterTypes, ALaunchedNodeWithAWrongTypeDoesNotStart)
