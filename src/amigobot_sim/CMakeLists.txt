@@ -6,6 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs
+  formation_control
   formation_design
   geometry_msgs
   message_generation
@@ -35,6 +36,7 @@ catkin_package(
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
   CATKIN_DEPENDS
     diagnostic_msgs
+    formation_control
     formation_design
     geometry_msgs
     message_runtime
@@ -73,7 +75,8 @@ find_package(Threads REQUIRED)
 target_link_libraries(${PROJECT_NAME}_core PUBLIC mrpt::maps ${formation_design_LIBRARIES} yaml-cpp Threads::Threads)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${OWN_WARNINGS})
 
-# Thin ROS shell: the SimulatorRos class and its nodelet (library), the node, and the benchmark.
+# Thin ROS shell: the SimulatorRos class and its nodelet (library), the node, and the benchmark. Parameters are read
+# with formation_control's ParameterReader (the one reader of every shell).
 add_library(${PROJECT_NAME}_ros
   src/ros/simulator_nodelet.cpp
   src/ros/simulator_parameters.cpp

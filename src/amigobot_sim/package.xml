@@ -15,6 +15,7 @@
   <exec_depend>message_runtime</exec_depend>
 
   <depend>diagnostic_msgs</depend>
+  <depend>formation_control</depend>
   <depend>formation_design</depend>
   <depend>geometry_msgs</depend>
   <depend>libmrpt-dev</depend>

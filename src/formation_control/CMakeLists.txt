@@ -156,7 +156,9 @@ if(CATKIN_ENABLE_TESTING)
 
   # System rostests of the workspace (test/ at the repository root, not a package): the formations in
   # amigobot_sim, designed at launch by observer_design's design_formation. Registered only when those
-  # packages are in the workspace.
+  # packages are in the workspace. amigobot_sim and amigobot_driver are deliberately no test_depend of
+  # package.xml: both depend on formation_control (its ParameterReader), so a test_depend would make a cycle;
+  # these tests only launch their nodes at run time (roslaunch finds them) and never find_package() them.
   set(FC_SYSTEM_TEST_DIR "${PROJECT_SOURCE_DIR}/../../test")
   if(EXISTS "${FC_SYSTEM_TEST_DIR}/formation.test" AND EXISTS "${PROJECT_SOURCE_DIR}/../amigobot_sim/package.xml"
      AND EXISTS "${PROJECT_SOURCE_DIR}/../observer_design/src/cli/design_formation_main.cpp")

@@ -38,9 +38,9 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosunit</test_depend>
-  <test_depend>amigobot_sim</test_depend>
   <test_depend>observer_design</test_depend>
-  <test_depend>amigobot_driver</test_depend>
+  <!-- The system tests also launch amigobot_sim and amigobot_driver, which depend on this package: no test_depend
+       on them (a cycle); CMakeLists.txt registers those tests only when their directories exist. -->
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

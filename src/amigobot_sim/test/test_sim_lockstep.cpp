@@ -161,9 +161,11 @@ TEST(SimLockstep, BadParametersAreRefusedWithTheParameterNamed)
   ros::param::set("/bad_sim_type/initial_poses", good_pose);
   result = runNode("__name:=bad_sim_type _rate_factor:=fast _lockstep:=1");
   EXPECT_EQ(result.first, 1) << result.second;
-  EXPECT_NE(result.second.find("parameter /bad_sim_type/rate_factor must be a finite number"), std::string::npos)
+  EXPECT_NE(result.second.find("parameter /bad_sim_type/rate_factor must be a number, got the string 'fast'"),
+            std::string::npos)
       << result.second;
-  EXPECT_NE(result.second.find("parameter /bad_sim_type/lockstep must be true or false"), std::string::npos)
+  EXPECT_NE(result.second.find("parameter /bad_sim_type/lockstep must be true or false, got the integer 1"),
+            std::string::npos)
       << result.second;
 
   ros::param::set("/bad_sim_noise/robots", names);

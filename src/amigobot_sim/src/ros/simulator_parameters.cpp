@@ -1,11 +1,12 @@
-// SimulatorRos::readParameters: every private parameter of the simulator, read with type checks (a wrong type is an
-// error naming the parameter, never the default; every problem is collected), then the value rules of the core
-// (SimOptions::validate). The structured parameters (limits, odometry_noise, sonar_firing_order, the start-paused
-// requirements) have their own readers here.
+// SimulatorRos::readParameters: every private parameter of the simulator, read with formation_control's
+// ParameterReader (a wrong type is an error naming the parameter, never the default; every problem is collected),
+// then the value rules of the core (SimOptions::validate). The structured parameters (limits, odometry_noise,
+// sonar_firing_order, the start-paused requirements) have their own readers here.
 #include <cmath>
 #include <map>
-#include <sstream>
+#include <optional>
 
+#include <formation_control/ros/parameter_reader.h>
 #include <ros/package.h>
 
 #include "amigobot_sim/ros/simulator_ros.h"
@@ -15,113 +16,13 @@ namespace amigobot_sim
 {
 namespace
 {
-bool asNumber(const XmlRpc::XmlRpcValue& value, double& out)
-{
-  if (value.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-  {
-    out = static_cast<double>(const_cast<XmlRpc::XmlRpcValue&>(value));
-    return true;
-  }
-  if (value.getType() == XmlRpc::XmlRpcValue::TypeInt)
-  {
-    out = static_cast<int>(const_cast<XmlRpc::XmlRpcValue&>(value));
-    return true;
-  }
-  return false;
-}
+using formation_control::asNumber;
+using formation_control::ParameterReader;
 
-// The ROS layer's one validation helper: reads private parameters with type checks and collects every problem
-// with the parameter's full name. A missing parameter keeps the default; a present one of the wrong type is an
-// error (never the default). Range rules are SimOptions::validate's.
-class ParamReader
-{
-public:
-  explicit ParamReader(const ros::NodeHandle& pnh) : pnh_(pnh) {}
-
-  /// The raw value if the parameter is set.
-  bool raw(const std::string& name, XmlRpc::XmlRpcValue& value) const { return pnh_.getParam(name, value); }
-  void number(const std::string& name, double& value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    double read = 0.0;
-    if (!asNumber(raw, read) || !std::isfinite(read))
-    {
-      fail(name, "must be a finite number");
-      return;
-    }
-    value = read;
-  }
-  void boolean(const std::string& name, bool& value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    if (raw.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
-    {
-      fail(name, "must be true or false");
-      return;
-    }
-    value = static_cast<bool>(raw);
-  }
-  void text(const std::string& name, std::string& value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    if (raw.getType() != XmlRpc::XmlRpcValue::TypeString)
-    {
-      fail(name, "must be a string");
-      return;
-    }
-    value = static_cast<std::string>(raw);
-  }
-  void texts(const std::string& name, std::vector<std::string>& value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    std::vector<std::string> read;
-    for (int i = 0; raw.getType() == XmlRpc::XmlRpcValue::TypeArray && i < raw.size(); ++i)
-    {
-      if (raw[i].getType() != XmlRpc::XmlRpcValue::TypeString)
-      {
-        break;
-      }
-      read.push_back(static_cast<std::string>(raw[i]));
-    }
-    if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray || static_cast<int>(read.size()) != raw.size())
-    {
-      fail(name, "must be a list of strings");
-      return;
-    }
-    value = read;
-  }
-  void fail(const std::string& name, const std::string& rule)
-  {
-    errors_ << "parameter " << resolve(name) << " " << rule << "\n";
-  }
-  std::string resolve(const std::string& name) const { return pnh_.resolveName(name); }
-  std::string errors() const { return errors_.str(); }
-
-private:
-  ros::NodeHandle pnh_;
-  std::ostringstream errors_;
-};
-
-void readLimitsMap(ParamReader& params, MotionLimits& limits)
+void readLimitsMap(ParameterReader& params, MotionLimits& limits)
 {
   XmlRpc::XmlRpcValue raw;
-  if (!params.raw("limits", raw))
+  if (!params.raw("limits", &raw))
   {
     return;
   }
@@ -139,28 +40,28 @@ void readLimitsMap(ParamReader& params, MotionLimits& limits)
   for (auto& entry : raw)
   {
     const auto field = fields.find(entry.first);
-    double value = 0.0;
+    const std::optional<double> value = asNumber(entry.second);
     if (field == fields.end())
     {
       params.fail("limits/" + entry.first,
                   "is unknown (expected max_linear_speed, max_angular_speed, max_linear_acceleration, "
                   "max_angular_acceleration)");
     }
-    else if (!asNumber(entry.second, value) || !(value > 0.0) || !std::isfinite(value))
+    else if (!value || !(*value > 0.0) || !std::isfinite(*value))
     {
       params.fail("limits/" + entry.first, "must be a positive number");
     }
     else
     {
-      *field->second = value;
+      *field->second = *value;
     }
   }
 }
 
-void readOdometryNoise(ParamReader& params, OdometryNoise& noise)
+void readOdometryNoise(ParameterReader& params, OdometryNoise& noise)
 {
   XmlRpc::XmlRpcValue raw;
-  if (!params.raw("odometry_noise", raw))
+  if (!params.raw("odometry_noise", &raw))
   {
     return;
   }
@@ -195,7 +96,7 @@ void readOdometryNoise(ParamReader& params, OdometryNoise& noise)
       continue;
     }
     const auto field = fields.find(entry.first);
-    double value = 0.0;
+    const std::optional<double> value = asNumber(entry.second);
     if (field == fields.end())
     {
       params.fail(name,
@@ -203,21 +104,21 @@ void readOdometryNoise(ParamReader& params, OdometryNoise& noise)
                   "angular_variance_per_radian, angular_variance_per_meter, linear_scale_error_std, "
                   "angular_scale_error_std)");
     }
-    else if (!asNumber(entry.second, value) || !(value >= 0.0) || !std::isfinite(value))
+    else if (!value || !(*value >= 0.0) || !std::isfinite(*value))
     {
       params.fail(name, "must be a number >= 0");
     }
     else
     {
-      *field->second = value;
+      *field->second = *value;
     }
   }
 }
 
-void readFiringOrder(ParamReader& params, SonarConfig& sonar)
+void readFiringOrder(ParameterReader& params, SonarConfig& sonar)
 {
   XmlRpc::XmlRpcValue raw;
-  if (!params.raw("sonar_firing_order", raw))
+  if (!params.raw("sonar_firing_order", &raw))
   {
     return;
   }
@@ -240,12 +141,12 @@ void readFiringOrder(ParamReader& params, SonarConfig& sonar)
 // stands for every sonar/<k>).
 // ~wait_for_subscribers: [{topic: /platoon/state, per_robot: 1, fixed: 1}, ...] (a list: rosparam would take a
 // map key with a slash for a parameter path).
-void readStartGate(ParamReader& params, StartGateOptions& start)
+void readStartGate(ParameterReader& params, StartGateOptions& start)
 {
-  params.boolean("start_paused", start.start_paused);
-  params.number("start_timeout", start.start_timeout);
+  start.start_paused = params.boolean("start_paused", start.start_paused);
+  start.start_timeout = params.number("start_timeout", start.start_timeout);
   XmlRpc::XmlRpcValue raw;
-  if (params.raw("wait_for_robot_subscribers", raw))
+  if (params.raw("wait_for_robot_subscribers", &raw))
   {
     if (raw.getType() != XmlRpc::XmlRpcValue::TypeStruct)
     {
@@ -273,7 +174,7 @@ void readStartGate(ParamReader& params, StartGateOptions& start)
       }
     }
   }
-  if (!params.raw("wait_for_subscribers", raw))
+  if (!params.raw("wait_for_subscribers", &raw))
   {
     return;
   }
@@ -321,11 +222,10 @@ void readStartGate(ParamReader& params, StartGateOptions& start)
 
 bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
 {
-  ParamReader params(pnh_);
+  ParameterReader params(pnh_);
   SimulatorConfig& config = options.simulator;
-  std::string scenario_file;
+  const std::string scenario_file = params.text("scenario", "");
   std::string scenario_world;  // the spec's scenario.world, as written
-  params.text("scenario", scenario_file);
   const bool has_robots = pnh_.hasParam("robots") || pnh_.hasParam("initial_poses");
   if (!scenario_file.empty())
   {
@@ -352,7 +252,7 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
   {
     XmlRpc::XmlRpcValue names_raw;
     XmlRpc::XmlRpcValue poses_raw;
-    if (!pnh_.getParam("robots", names_raw) || !pnh_.getParam("initial_poses", poses_raw))
+    if (!params.raw("robots", &names_raw) || !params.raw("initial_poses", &poses_raw))
     {
       error = "missing robots: set " + params.resolve("scenario") + " (path of a formation spec) or " +
               params.resolve("robots") + " (list of names) and " + params.resolve("initial_poses") +
@@ -386,13 +286,13 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
       const bool is_list = poses_raw[i].getType() == XmlRpc::XmlRpcValue::TypeArray;
       for (int k = 0; is_list && k < poses_raw[i].size(); ++k)
       {
-        double value = 0.0;
-        if (!asNumber(poses_raw[i][k], value))
+        const std::optional<double> value = asNumber(poses_raw[i][k]);
+        if (!value)
         {
           pose.clear();
           break;
         }
-        pose.push_back(value);
+        pose.push_back(*value);
       }
       if (!is_list || pose.size() != 3)
       {
@@ -418,25 +318,25 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
   readOdometryNoise(params, config.odometry_noise);
   readFiringOrder(params, config.sonar);
   readStartGate(params, options.start);
-  params.number("step", config.step);
-  params.number("watchdog_timeout", config.watchdog_timeout);
-  params.number("rate_factor", options.rate_factor);
-  params.number("publish_rate", options.publish_rate);
-  params.number("seed", options.seed);
-  params.number("sonar_rate", config.sonar.rate);
-  params.number("sonar_beam_width_deg", options.sonar_beam_width_deg);
-  params.number("sonar_ray_spacing_deg", options.sonar_ray_spacing_deg);
-  params.number("sonar_max_range", config.sonar.max_range);
-  params.number("sonar_min_range", config.sonar.min_range);
-  params.number("sonar_noise_std", config.sonar.range_noise_std);
-  params.boolean("sonar_sequential", config.sonar.sequential);
-  params.boolean("lockstep", options.lockstep);
-  params.boolean("sync", options.sync);
-  params.number("sync_period", options.sync_period);
-  params.number("sync_timeout", options.sync_timeout);
-  params.texts("sync_nodes", options.sync_nodes);
-  params.boolean("motors_enabled", config.motors_enabled);
-  params.text("world", options.world_file);
+  config.step = params.number("step", config.step);
+  config.watchdog_timeout = params.number("watchdog_timeout", config.watchdog_timeout);
+  options.rate_factor = params.number("rate_factor", options.rate_factor);
+  options.publish_rate = params.number("publish_rate", options.publish_rate);
+  options.seed = params.number("seed", options.seed);
+  config.sonar.rate = params.number("sonar_rate", config.sonar.rate);
+  options.sonar_beam_width_deg = params.number("sonar_beam_width_deg", options.sonar_beam_width_deg);
+  options.sonar_ray_spacing_deg = params.number("sonar_ray_spacing_deg", options.sonar_ray_spacing_deg);
+  config.sonar.max_range = params.number("sonar_max_range", config.sonar.max_range);
+  config.sonar.min_range = params.number("sonar_min_range", config.sonar.min_range);
+  config.sonar.range_noise_std = params.number("sonar_noise_std", config.sonar.range_noise_std);
+  config.sonar.sequential = params.boolean("sonar_sequential", config.sonar.sequential);
+  options.lockstep = params.boolean("lockstep", options.lockstep);
+  options.sync = params.boolean("sync", options.sync);
+  options.sync_period = params.number("sync_period", options.sync_period);
+  options.sync_timeout = params.number("sync_timeout", options.sync_timeout);
+  options.sync_nodes = params.texts("sync_nodes", options.sync_nodes);
+  config.motors_enabled = params.boolean("motors_enabled", config.motors_enabled);
+  options.world_file = params.text("world", options.world_file);
   // An explicit (non-empty) ~world overrides the spec's scenario.world.
   if (options.world_file.empty() && !scenario_world.empty())
   {
@@ -457,18 +357,13 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
       return false;
     }
   }
-  params.text("map_frame", options.map_frame);
+  options.map_frame = params.text("map_frame", options.map_frame);
   // Type errors first, then the range rules of the core (a parameter with a type error keeps its default there,
   // so it is reported once).
-  std::string problems = params.errors();
-  std::istringstream rules(options.validate());
-  for (std::string line; std::getline(rules, line);)
-  {
-    problems += "parameter " + pnh_.getNamespace() + "/" + line + "\n";
-  }
+  params.failEach(options.validate());
+  const std::string problems = params.problems();
   if (!problems.empty())
   {
-    problems.pop_back();  // the last newline
     error = problems;
     return false;
   }
