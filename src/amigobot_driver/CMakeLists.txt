@@ -5,14 +5,15 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs std_srvs tf2 tf2_ros)
+  diagnostic_msgs formation_control geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs std_srvs tf2
+  tf2_ros)
 find_package(Threads REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_msgs geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs std_srvs tf2
-                 tf2_ros
+  CATKIN_DEPENDS diagnostic_msgs formation_control geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs
+                 std_srvs tf2 tf2_ros
 )
 
 set(AMIGOBOT_WARNINGS -Wall -Wextra -Werror)
@@ -30,7 +31,8 @@ add_executable(amigobot_emulator src/emulator_main.cpp)
 target_compile_options(amigobot_emulator PRIVATE ${AMIGOBOT_WARNINGS})
 target_link_libraries(amigobot_emulator ${PROJECT_NAME}_core)
 
-# Thin ROS shell: the Driver class, as a nodelet (amigobot_driver/Driver) and as a node.
+# Thin ROS shell: the Driver class, as a nodelet (amigobot_driver/Driver) and as a node. Parameters are read with
+# formation_control's ParameterReader (the one reader of every shell; a robot's machine has formation_control).
 add_library(${PROJECT_NAME}_ros src/ros/driver.cpp src/ros/driver_nodelet.cpp)
 target_compile_options(${PROJECT_NAME}_ros PRIVATE ${AMIGOBOT_WARNINGS})
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})

@@ -20,6 +20,7 @@
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>
   <depend>diagnostic_msgs</depend>
+  <depend>formation_control</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <exec_depend>rospy</exec_depend>

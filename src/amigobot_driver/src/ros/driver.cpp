@@ -1,9 +1,11 @@
 #include "amigobot_driver/ros/driver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
+#include <formation_control/ros/parameter_reader.h>
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/BatteryState.h>
 #include <sensor_msgs/Range.h>
@@ -19,118 +21,6 @@ struct Driver::Settings
 
 namespace
 {
-// Reads private parameters with type checks; every problem is collected with the parameter's full name.
-class ParamReader
-{
-public:
-  explicit ParamReader(const ros::NodeHandle& pnh) : pnh_(pnh) {}
-
-  void number(const std::string& name, double* value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    if (raw.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-    {
-      *value = static_cast<double>(raw);
-    }
-    else if (raw.getType() == XmlRpc::XmlRpcValue::TypeInt)
-    {
-      *value = static_cast<int>(raw);
-    }
-    else
-    {
-      fail(name, "must be a number");
-      return;
-    }
-    if (!std::isfinite(*value))
-    {
-      fail(name, "must be finite");
-    }
-  }
-  void integer(const std::string& name, int* value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    if (raw.getType() != XmlRpc::XmlRpcValue::TypeInt)
-    {
-      fail(name, "must be an integer");
-      return;
-    }
-    *value = static_cast<int>(raw);
-  }
-  void boolean(const std::string& name, bool* value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    if (raw.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
-    {
-      fail(name, "must be true or false");
-      return;
-    }
-    *value = static_cast<bool>(raw);
-  }
-  void text(const std::string& name, std::string* value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    if (raw.getType() != XmlRpc::XmlRpcValue::TypeString)
-    {
-      fail(name, "must be a string");
-      return;
-    }
-    *value = static_cast<std::string>(raw);
-  }
-  void pose(const std::string& name, std::array<double, 3>* value)
-  {
-    XmlRpc::XmlRpcValue raw;
-    if (!pnh_.getParam(name, raw))
-    {
-      return;
-    }
-    if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray || raw.size() != 3)
-    {
-      fail(name, "must be a list [x, y, theta] (m, m, rad)");
-      return;
-    }
-    for (int i = 0; i < 3; ++i)
-    {
-      const auto type = raw[i].getType();
-      if (type != XmlRpc::XmlRpcValue::TypeDouble && type != XmlRpc::XmlRpcValue::TypeInt)
-      {
-        fail(name, "must be a list of 3 numbers [x, y, theta] (m, m, rad)");
-        return;
-      }
-      (*value)[static_cast<size_t>(i)] =
-          type == XmlRpc::XmlRpcValue::TypeDouble ? static_cast<double>(raw[i]) : static_cast<int>(raw[i]);
-      if (!std::isfinite((*value)[static_cast<size_t>(i)]))
-      {
-        fail(name, "must hold finite numbers");
-      }
-    }
-  }
-  void fail(const std::string& name, const std::string& rule)
-  {
-    errors_ << "parameter " << pnh_.resolveName(name) << " " << rule << "\n";
-  }
-  std::string errors() const { return errors_.str(); }
-
-private:
-  ros::NodeHandle pnh_;
-  std::ostringstream errors_;
-};
-
 geometry_msgs::Quaternion yawToQuaternion(double yaw)
 {
   tf2::Quaternion q;
@@ -182,48 +72,46 @@ std::string Driver::frame(const std::string& name) const
 bool Driver::readSettings(Settings* settings, std::string* error)
 {
   ClientOptions& c = settings->client;
-  ParamReader p(pnh_);
+  formation_control::ParameterReader p(pnh_);
   robot_ = nh_.getNamespace();
   while (!robot_.empty() && robot_.front() == '/')
   {
     robot_.erase(robot_.begin());
   }
-  p.text("robot", &robot_);
-  p.text("port", &c.port);
-  p.integer("baud", &c.baud);
-  p.number("cmd_vel_timeout", &c.cmd_vel_timeout_s);
-  p.boolean("use_vel2", &c.session.use_vel2);
-  p.pose("initial_pose", &initial_pose_);
-  p.text("map_frame", &map_frame_);
-  p.text("subtype", &c.session.subtype_override);
-  p.integer("switch_baud", &c.session.switch_baud);
-  p.number("sync_timeout", &c.session.sync_timeout_s);
-  p.number("link_timeout", &c.session.link_timeout_s);
-  p.number("reconnect_delay", &c.reconnect_delay_s);
-  p.number("max_linear_speed", &c.session.max_linear_m_s);
-  p.number("max_angular_speed", &c.session.max_angular_rad_s);
-  p.boolean("enable_motors", &c.enable_motors_on_connect);
-  p.boolean("enable_sonar", &c.enable_sonar);
-  p.boolean("publish_tf", &publish_tf_);
-  p.boolean("publish_map_transform", &publish_map_transform_);
-  p.number("battery_warn_voltage", &battery_warn_v_);
-  p.number("battery_error_voltage", &battery_error_v_);
+  robot_ = p.text("robot", robot_);
+  c.port = p.text("port", c.port);
+  c.baud = p.integer("baud", c.baud);
+  c.cmd_vel_timeout_s = p.number("cmd_vel_timeout", c.cmd_vel_timeout_s);
+  c.session.use_vel2 = p.boolean("use_vel2", c.session.use_vel2);
+  const std::vector<double> pose =
+      p.numbers("initial_pose", {initial_pose_.begin(), initial_pose_.end()}, 3, "[x, y, theta] (m, m, rad)");
+  std::copy(pose.begin(), pose.end(), initial_pose_.begin());
+  map_frame_ = p.text("map_frame", map_frame_);
+  c.session.subtype_override = p.text("subtype", c.session.subtype_override);
+  c.session.switch_baud = p.integer("switch_baud", c.session.switch_baud);
+  c.session.sync_timeout_s = p.number("sync_timeout", c.session.sync_timeout_s);
+  c.session.link_timeout_s = p.number("link_timeout", c.session.link_timeout_s);
+  c.reconnect_delay_s = p.number("reconnect_delay", c.reconnect_delay_s);
+  c.session.max_linear_m_s = p.number("max_linear_speed", c.session.max_linear_m_s);
+  c.session.max_angular_rad_s = p.number("max_angular_speed", c.session.max_angular_rad_s);
+  c.enable_motors_on_connect = p.boolean("enable_motors", c.enable_motors_on_connect);
+  c.enable_sonar = p.boolean("enable_sonar", c.enable_sonar);
+  publish_tf_ = p.boolean("publish_tf", publish_tf_);
+  publish_map_transform_ = p.boolean("publish_map_transform", publish_map_transform_);
+  battery_warn_v_ = p.number("battery_warn_voltage", battery_warn_v_);
+  battery_error_v_ = p.number("battery_error_voltage", battery_error_v_);
   // Type errors first, then the range rules of the core (ClientOptions::validate; a parameter with a type
   // error keeps its default there, so it is reported once).
-  std::string problems = p.errors();
-  std::istringstream rules(c.validate());
-  for (std::string line; std::getline(rules, line);)
-  {
-    problems += "parameter " + pnh_.getNamespace() + "/" + line + "\n";
-  }
+  p.failEach(c.validate());
   if (map_frame_.empty())
   {
-    problems += "parameter " + pnh_.resolveName("map_frame") + " must not be empty\n";
+    p.fail("map_frame", "must not be empty");
   }
   if (!(battery_error_v_ < battery_warn_v_))
   {
-    problems += "parameter " + pnh_.resolveName("battery_error_voltage") + " must be below battery_warn_voltage\n";
+    p.fail("battery_error_voltage", "must be below battery_warn_voltage");
   }
+  const std::string problems = p.problems();
   if (!problems.empty())
   {
     *error = problems;

@@ -59,5 +59,10 @@ TEST(DriverBadParams, MessageNamesEveryBadParameter)
   {
     EXPECT_NE(output.find(name), std::string::npos) << "the message does not name " << name << ":\n" << output;
   }
+  // The wrong type in the words of every shell's reader (formation_control::ParameterReader): full name, rule, value.
+  EXPECT_NE(
+      output.find("parameter /bad_by_hand/amigobot_driver/use_vel2 must be true or false, got the string 'maybe'"),
+      std::string::npos)
+      << output;
 }
 }  // namespace amigobot_driver
