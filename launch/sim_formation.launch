@@ -72,9 +72,6 @@
        (default keep_slots)"/>
   <!-- Fails at parse time with "... is not in list" for any other mode. -->
   <arg name="mode_is_valid" value="$(eval ['decentralized', 'centralized'].index(mode))"/>
-  <!-- Sync mode covers the simulator, broadcaster, sequencer, controllers and safety layers; fails at parse time
-       ("... is not in list") for the combinations it does not cover yet. -->
-  <arg name="sync_is_valid" value="$(eval 0 if not sync or pose_source == 'ground_truth' else ['-'].index('sync:=true does not cover pose_source:=tf yet: pass sync:=false'))"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="/formation/sync" value="$(arg sync)"/>

@@ -289,6 +289,7 @@ void SimulatorRos::publishStates()
     if (all_active)
     {
       tf_pub_.pub.publish(transforms_);
+      ++tf_sent_;
     }
     else
     {
@@ -303,6 +304,7 @@ void SimulatorRos::publishStates()
       if (!active.transforms.empty())
       {
         tf_pub_.pub.publish(active);
+        ++tf_sent_;
       }
     }
   }

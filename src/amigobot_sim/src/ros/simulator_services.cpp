@@ -130,6 +130,7 @@ bool SimulatorRos::onStep(Step::Request& req, Step::Response& res)
 
 void SimulatorRos::onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr& msg)
 {
+  bool complete = false;
   {
     StepLock::CallbackLock lock(lock_);
     if (!sim_->setCommand(robot, msg->linear.x, msg->angular.z))
@@ -140,10 +141,11 @@ void SimulatorRos::onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr&
                          io_[robot].name.c_str(), msg->linear.x, msg->angular.z);
     }
     sync_gate_.onMessage(io_[robot].cmd_vel_key);
+    complete = options_.sync && sync_gate_.ready(sync_period_index_);
   }
-  if (options_.sync && pacer_)
+  if (complete && pacer_)
   {
-    pacer_->notify();
+    pacer_->notify();  // only once the period's answers are all in (a wake-up per message costs a context switch)
   }
 }
 

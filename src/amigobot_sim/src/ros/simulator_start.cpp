@@ -265,7 +265,10 @@ void SimulatorRos::stepAndPublish()
   const auto t0 = Clock::now();
   sim_->step();
   const auto t1 = Clock::now();
-  publishClock();
+  if (!options_.sync)
+  {
+    publishClock();  // in sync mode once a period, with its states (stepPeriod): no node reads the steps between
+  }
   if (!options_.sync && sim_->stepCount() % publish_every_ == 0)
   {
     publishStates();  // in sync mode at the end of each period instead (stepPeriod)

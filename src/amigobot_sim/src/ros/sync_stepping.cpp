@@ -95,6 +95,7 @@ void SimulatorRos::stepPeriod()
   {
     stepAndPublish();
   }
+  publishClock();
   publishStates();
   ++sync_period_index_;
   publishSyncAnswer();
@@ -136,6 +137,7 @@ void SimulatorRos::publishSyncAnswer()
   answer.period = sync_period_index_;
   answer.stamp_ns = static_cast<int64_t>(ros::Time(sim_->time()).toNSec());
   answer.final = true;
+  answer.published.emplace_back(tf_pub_.pub.getTopic(), tf_sent_);
   for (const RobotIo& io : io_)
   {
     answer.published.emplace_back(io.ground_truth_key, io.ground_truth_sent);

@@ -177,7 +177,9 @@ private:
   };
   SyncStats sync_stats_;
   void logSyncStats();
-  uint64_t sync_period_index_{0};  ///< the period last published (its answers are awaited)
+  uint64_t sync_period_index_{0};
+  uint64_t tf_sent_{0};  ///< /tf messages published (sync mode: a broadcaster with poses from tf counts them)  ///< the
+                         ///< period last published (its answers are awaited)
   ros::Publisher sync_pub_;
   std::vector<ros::Subscriber> sync_subs_;
 
