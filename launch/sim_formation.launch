@@ -39,7 +39,7 @@
   <arg name="run_schedule" default="true" doc="false: only the service switches shape/heading"/>
   <arg name="spawn_controllers" default="true" doc="false: start the observer controllers yourself"/>
   <arg name="manager" default="formation_manager"/>
-  <arg name="manager_threads" default="1" doc="worker threads of the nodelet manager"/>
+  <arg name="manager_threads" default="2" doc="worker threads of the nodelet manager"/>
   <arg name="broadcast_topic" default="/platoon/state" doc="where the broadcaster publishes (tests relay it)"/>
   <arg name="start_paused" default="true" doc="hold the clock at 0 until every node below listens"/>
   <arg name="start_timeout" default="0" doc="[s] wall to wait for them before giving up (the launch ends); 0: forever"/>
