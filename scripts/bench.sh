@@ -26,5 +26,8 @@ section "formation_control: the designs above: file size, whole read, each robot
 mapfile -t design_files < <(ls -v "$designs"/*.design.yaml)
 rosrun formation_control bench_design_load "${design_files[@]}"
 
+section "sync mode: real-time factor of the whole simulated loop, flat out, and where a period's time goes"
+/usr/bin/python3 src/formation_control/bench/bench_sync.py
+
 section "formation_control: step cost, broadcast-to-cmd_vel latency, system real-time factor"
 bash src/formation_control/bench/bench_system.sh
