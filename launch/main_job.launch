@@ -11,6 +11,7 @@
   <arg name="design" doc="design file written by design_formation for this spec"/>
   <arg name="mode" default="decentralized" doc="decentralized | centralized"/>
   <arg name="sync" default="true" doc="sync mode (docs/simulator.md): the same result on any machine, flat out"/>
+  <arg name="sync_timeout" default="10.0" doc="[s] wall: sync mode gives up, naming the node it waits for"/>
   <arg name="rate_factor" default="$(eval 0 if sync else 10)" doc="simulator speed (sync mode: an upper bound, 0 none)"/>
   <arg name="pose_source" default="ground_truth"/>
   <arg name="marker_radius" default="0.18" doc="[m] radius of the robots drawn in rviz (the paper's 30 m wide example
@@ -39,6 +40,7 @@
     <arg name="pose_source" value="$(arg pose_source)"/>
     <arg name="rate_factor" value="$(arg rate_factor)"/>
     <arg name="sync" value="$(arg sync)"/>
+    <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="sonar_rate" value="$(eval 10.0 if safety else 0.0)"/>
     <arg name="safety" value="$(arg safety)"/>
     <arg name="supervisor" value="$(arg supervisor)"/>

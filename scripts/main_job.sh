@@ -8,7 +8,7 @@
 # (scripts/make_figures.py), one offscreen rviz capture per run (scripts/capture_rviz.sh).
 #   bash scripts/main_job.sh [--short] [--results DIR] [--no-build] [--no-rviz]
 #     --short     shortened runs (the test's version): paper 20 s, switch3 decentralized only and shorter,
-#                 room_track3 one lap, the drop-out run 60 s
+#                 room_track3 one lap, the drop-out run 58 s
 #     --results   output directory (default: results/)
 #     --no-build  skip install and build; use the workspace in $MAIN_JOB_SETUP (default devel/setup.bash)
 #     --no-rviz   skip the rviz captures
@@ -57,7 +57,7 @@ else
 fi
 # The drop-out run: five robots, robot3 stalls (an obstacle) and is revived where it stalled.
 if $short; then
-  dropout_run="turn5 decentralized 60"
+  dropout_run="turn5 decentralized 58"   # ends before turn5's heading event at 60 s
   dropout_failures="[{t: 10, action: fail, robot: robot3, mode: stall}, {t: 25, action: revive, robot: robot3}]"
 else
   dropout_run="turn5 decentralized 150"

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Sync mode is deterministic: the same spec and seed give the same ground truth, idle or on a loaded machine.
+"""Sync mode is deterministic (the same spec and seed give the same ground truth, idle or on a loaded machine), and a
+node that stops answering (one of the loop's, killed) ends the run with its name.
 
 Each case runs launch/main_job.launch (the simulator, the broadcaster, the controllers, the safety layers, a
 recorder) twice on a master of its own: once on an idle machine, once beside two busy loops that this test starts
@@ -40,8 +41,8 @@ def free_port():
         return s.getsockname()[1]
 
 
-def run(spec, mode, duration, extra, work, name):
-    """One run into WORK/NAME.bag; returns (bag path, wall seconds)."""
+def launch_command(spec, mode, duration, extra, work, name):
+    """(command, environment, bag path) of one run of main_job.launch on a master of its own."""
     robots = yaml.safe_load(open(os.path.join(REPO, "scenarios", spec + ".yaml")))["robots"]
     # What main_job.launch's start gate waits for (the recorder is its listener), though only poses are compared.
     topics = " ".join("/%s/%s" % (r, t) for r in robots for t in ("ground_truth", "cmd_vel", "observer_state"))
@@ -55,9 +56,19 @@ def run(spec, mode, duration, extra, work, name):
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_IP="127.0.0.1",
                ROS_HOME=os.path.join(work, "ros_home"))
     env.pop("ROS_HOSTNAME", None)
+    # ctest's environment (catkin's env_cached.sh) leaves PYTHONPATH empty: the workspace's message modules (the
+    # failure schedule's services) must be found all the same.
+    env["PYTHONPATH"] = ":".join(filter(None, [os.path.join(REPO, "devel", "lib", "python3", "dist-packages"),
+                                               env.get("PYTHONPATH", "")]))
     command = ["roslaunch", "-p", str(port), os.path.join(REPO, "launch", "main_job.launch"),
                "spec:=" + os.path.join(REPO, "scenarios", spec + ".yaml"), "design:=" + design, "mode:=" + mode,
                "bag:=" + bag, "duration:=%g" % duration, "robot_topics:=" + topics, "sync:=true"] + extra
+    return command, env, bag
+
+
+def run(spec, mode, duration, extra, work, name):
+    """One run into WORK/NAME.bag; returns (bag path, wall seconds)."""
+    command, env, bag = launch_command(spec, mode, duration, extra, work, name)
     began = time.time()
     with open(os.path.join(work, name + ".log"), "w") as log:
         result = subprocess.run(command, cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT, timeout=600)
@@ -124,6 +135,40 @@ class SyncDeterminism(unittest.TestCase):
                 # 20 Hz of sim time per robot, less the recorder's start and end.
                 self.assertGreater(compared, 0.9 * 20 * duration * len(a))
                 self.assertLessEqual(worst, TOLERANCE)
+
+    def test_a_node_that_stops_answering_ends_the_run_with_its_name(self):
+        """A node of the loop (the failure schedule, with an action far ahead) is killed mid-run: the simulator
+        names it and ends the run."""
+        work = tempfile.mkdtemp(prefix="sync_timeout_")
+        command, env, _ = launch_command(
+            "wedge3", "decentralized", 600.0,
+            ["sync_timeout:=3", "rate_factor:=5", "failures:=[{t: 500, action: fail, robot: robot2, mode: stall}]"],
+            work, "hung")
+        log_path = os.path.join(work, "hung.log")
+        with open(log_path, "w") as log:
+            launch = subprocess.Popen(command, cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT)
+            try:
+                killed, why = False, "the run did not start"
+                for _ in range(120):  # the run starts within a minute (capped at 5x real time)
+                    time.sleep(0.5)
+                    if "the clock starts" in open(log_path, errors="replace").read():
+                        time.sleep(2.0)
+                        done = subprocess.run(["rosnode", "kill", "/failure_schedule"], env=env,
+                                              capture_output=True, text=True, timeout=30)
+                        killed, why = done.returncode == 0, done.stdout + done.stderr
+                        break
+                self.assertTrue(killed, "could not kill the failure schedule: %s" % why)
+                began = time.time()
+                launch.wait(timeout=60)
+                ended_after = time.time() - began
+            finally:
+                if launch.poll() is None:
+                    launch.kill()
+        text = open(log_path, errors="replace").read()
+        print("the run ended %.1f s (wall) after the failure schedule was killed" % ended_after)
+        self.assertRegex(text, r"sync mode: no answer within 3\.0+ s \(wall\) for period \d+ \(t = [\d.]+ s\): "
+                               r"waiting for /failure_schedule/sync: answer for period \d+")
+        self.assertLess(ended_after, 20.0)
 
 
 if __name__ == "__main__":

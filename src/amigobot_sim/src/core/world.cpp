@@ -92,6 +92,21 @@ std::array<double, 4> boundingBox(const Rectangle& r)
   return {r.centre_x - ex, r.centre_y - ey, r.centre_x + ex, r.centre_y + ey};
 }
 
+/// [min x, min y, max x, max y] of every rectangle's bounding box (+-inf for none).
+std::array<double, 4> boundingBoxOf(const std::vector<Rectangle>& rects)
+{
+  std::array<double, 4> all{INF, INF, -INF, -INF};
+  for (const auto& r : rects)
+  {
+    const auto box = boundingBox(r);
+    all[0] = std::min(all[0], box[0]);
+    all[1] = std::min(all[1], box[1]);
+    all[2] = std::max(all[2], box[2]);
+    all[3] = std::max(all[3], box[3]);
+  }
+  return all;
+}
+
 std::string dirName(const std::string& path)
 {
   const auto slash = path.find_last_of('/');
@@ -433,15 +448,7 @@ World World::fromShapes(const std::vector<Wall>& walls, const std::vector<Box>& 
   {
     rects.push_back({b.x, b.y, 0.5 * b.size_x, 0.5 * b.size_y, std::cos(b.yaw), std::sin(b.yaw)});
   }
-  double lo_x = INF, lo_y = INF, hi_x = -INF, hi_y = -INF;
-  for (const auto& r : rects)
-  {
-    const auto box = boundingBox(r);
-    lo_x = std::min(lo_x, box[0]);
-    lo_y = std::min(lo_y, box[1]);
-    hi_x = std::max(hi_x, box[2]);
-    hi_y = std::max(hi_y, box[3]);
-  }
+  auto [lo_x, lo_y, hi_x, hi_y] = boundingBoxOf(rects);
   // Grid bounds on multiples of the resolution, so that axis-aligned walls on round coordinates have their faces
   // exactly on cell boundaries.
   lo_x = std::floor((lo_x - margin) / resolution) * resolution;
@@ -490,15 +497,7 @@ World World::fromShapes(const std::vector<Wall>& walls, const std::vector<Box>& 
 
 void World::indexShapes()
 {
-  double lo_x = INF, lo_y = INF, hi_x = -INF, hi_y = -INF;
-  for (const auto& r : shapes_)
-  {
-    const auto box = boundingBox(r);
-    lo_x = std::min(lo_x, box[0]);
-    lo_y = std::min(lo_y, box[1]);
-    hi_x = std::max(hi_x, box[2]);
-    hi_y = std::max(hi_y, box[3]);
-  }
+  const auto [lo_x, lo_y, hi_x, hi_y] = boundingBoxOf(shapes_);
   bucket_size_ = SHAPE_BUCKET_SIZE;
   bucket_min_x_ = lo_x;
   bucket_min_y_ = lo_y;

@@ -127,37 +127,18 @@ ros::Time CentralizedControllerRos::now() const
 
 void CentralizedControllerRos::onSyncChange()
 {
-  while (true)
-  {
-    if (!sync_commands_answered_)
+  // Stage 0: every robot's command; stage 1 (with safety layers): their answers (what they applied is taken as it
+  // comes).
+  sync_->runStages(!applied_keys_.empty(), [this](const ros::Time& now) {
+    sync_now_ = now;
+    std::vector<PlatoonState::ConstPtr> broadcasts;
+    broadcasts.swap(pending_broadcasts_);
+    for (const auto& msg : broadcasts)
     {
-      if (!sync_->ready(0))
-      {
-        return;
-      }
-      sync_now_ = sync_->stamp();
-      std::vector<PlatoonState::ConstPtr> broadcasts;
-      broadcasts.swap(pending_broadcasts_);
-      for (const auto& msg : broadcasts)
-      {
-        handlePlatoon(msg);
-      }
-      watchdog();  // what the timer does on the wall clock, once a period
-      if (applied_keys_.empty())
-      {
-        sync_->answer();
-        continue;
-      }
-      sync_->answer(false);
-      sync_commands_answered_ = true;
+      handlePlatoon(msg);
     }
-    if (!sync_->ready(1))
-    {
-      return;  // the layers' answers; what they applied is taken as it comes
-    }
-    sync_commands_answered_ = false;
-    sync_->answer();
-  }
+    watchdog();  // what the timer does on the wall clock, once a period
+  });
 }
 
 void CentralizedControllerRos::onPlatoon(const PlatoonState::ConstPtr& msg)

@@ -112,38 +112,18 @@ void ObserverControllerRos::publishCommand(const geometry_msgs::Twist& cmd)
 
 void ObserverControllerRos::onSyncChange()
 {
-  while (true)
-  {
-    if (!sync_demand_answered_)
+  // Stage 0: the demand; stage 1 (with a safety layer): its answer and what it applied (onApplied), then the
+  // observer_state has gone out with it.
+  sync_->runStages(static_cast<bool>(applied_sub_), [this](const ros::Time& now) {
+    sync_now_ = now;
+    std::vector<PlatoonState::ConstPtr> broadcasts;
+    broadcasts.swap(pending_broadcasts_);
+    for (const auto& msg : broadcasts)
     {
-      if (!sync_->ready(0))
-      {
-        return;
-      }
-      sync_now_ = sync_->stamp();
-      std::vector<PlatoonState::ConstPtr> broadcasts;
-      broadcasts.swap(pending_broadcasts_);
-      for (const auto& msg : broadcasts)
-      {
-        handlePlatoon(msg);
-      }
-      watchdog();  // what the timer does on the wall clock, once a period (a stopped robot's heartbeat too)
-      if (!applied_sub_)
-      {
-        sync_->answer();
-        continue;
-      }
-      sync_->answer(false);  // the demand is out: the layer may answer
-      sync_demand_answered_ = true;
+      handlePlatoon(msg);
     }
-    // What the layer applied was taken as it came (onApplied); the observer_state has gone out with it.
-    if (!sync_->ready(1))
-    {
-      return;
-    }
-    sync_demand_answered_ = false;
-    sync_->answer();
-  }
+    watchdog();  // what the timer does on the wall clock, once a period (a stopped robot's heartbeat too)
+  });
 }
 
 void ObserverControllerRos::useDesign(const Design& design)

@@ -54,8 +54,28 @@ void SyncPort::start(ros::NodeHandle& nh, const std::string& robot, std::functio
   }
 }
 
+void SyncPort::shutdown()
+{
+  std::vector<ros::Subscriber> subscribers;
+  {
+    std::lock_guard<std::recursive_mutex> lock(mutex_);
+    on_change_ = nullptr;
+    enabled_ = false;  // a callback in progress returns at once
+    subscribers.swap(subscribers_);
+  }
+  // Outside the lock: a subscriber's shutdown waits for its callback in progress, which may be waiting for the lock.
+  for (auto& subscriber : subscribers)
+  {
+    subscriber.shutdown();
+  }
+}
+
 void SyncPort::onAnswer(const std::string& topic, const diagnostic_msgs::DiagnosticStatus::ConstPtr& msg)
 {
+  if (!enabled_)
+  {
+    return;  // shut down
+  }
   formation_design::SyncAnswer answer;
   std::string error;
   if (!formation_design::fromStatus(*msg, &answer, &error))
@@ -127,6 +147,35 @@ ros::Time SyncPort::stamp() const
   const int64_t ns = gate_.stampOf(next_period_);
   t.fromNSec(static_cast<uint64_t>(ns < 0 ? 0 : ns));
   return t;
+}
+
+void SyncPort::runStages(bool second_stage, const std::function<void(const ros::Time&)>& first)
+{
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  while (true)
+  {
+    if (!first_stage_answered_)
+    {
+      if (!ready(0))
+      {
+        return;
+      }
+      first(stamp());
+      if (!second_stage)
+      {
+        answer();
+        continue;
+      }
+      answer(false);  // the commands are out: the layers may answer
+      first_stage_answered_ = true;
+    }
+    if (!ready(1))
+    {
+      return;
+    }
+    first_stage_answered_ = false;
+    answer();
+  }
 }
 
 void SyncPort::answer(bool final)

@@ -146,6 +146,10 @@ protected:
   // callback runs on members that are already destroyed.
   void TearDown() override
   {
+    if (sync_)
+    {
+      sync_->shutdown();  // first: its callbacks act on this fixture (the spinner outlives it)
+    }
     for (auto& subscriber : subs_)
     {
       subscriber.shutdown();
@@ -656,7 +660,7 @@ protected:
   std::vector<ros::Subscriber> subs_;
   bool sync_mode_ = false;  ///< /formation/sync
   ros::Publisher relay_pub_;
-  std::unique_ptr<SyncPort> sync_;                       ///< the stale check's relay in sync mode
+  std::unique_ptr<SyncPort> sync_;                     ///< the stale check's relay in sync mode
   std::vector<PlatoonState::ConstPtr> relay_pending_;  ///< sync mode: received, relayed at its period
   std::string raw_key_;
   std::mutex mutex_;

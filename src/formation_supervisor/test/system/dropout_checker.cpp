@@ -159,6 +159,10 @@ protected:
 
   void TearDown() override
   {
+    if (sync_)
+    {
+      sync_->shutdown();  // first: its callbacks act on this fixture (the spinner outlives it)
+    }
     for (auto& subscriber : subs_)
     {
       subscriber.shutdown();

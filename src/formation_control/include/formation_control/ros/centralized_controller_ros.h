@@ -65,7 +65,6 @@ private:
   std::string platoon_key_;
   std::vector<std::string> applied_keys_;
   ros::Time sync_now_;
-  bool sync_commands_answered_ = false;
   bool running_ = false;
   std::string status_ = "waiting for the first broadcast";
   uint32_t event_id_ = 0;

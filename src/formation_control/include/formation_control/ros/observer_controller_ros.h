@@ -77,7 +77,6 @@ private:
   std::vector<PlatoonState::ConstPtr> pending_broadcasts_;  ///< sync mode: received, not yet used
   std::string odom_key_, platoon_key_, applied_key_;
   ros::Time sync_now_;
-  bool sync_demand_answered_ = false;  ///< sync mode: stage 0 of the current period is done
   tf2_ros::Buffer static_tf_;
 
   nav_msgs::Odometry::ConstPtr odom_;

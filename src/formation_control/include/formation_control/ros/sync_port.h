@@ -10,6 +10,7 @@
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -31,7 +32,7 @@ public:
   bool enabled() const { return enabled_; }
   /// A publisher's queue: in sync mode at least 1000, so that a listener outside the loop (a recorder, a checker)
   /// that lags behind a flat-out run loses nothing.
-  uint32_t queueSize(uint32_t normal) const { return enabled_ ? std::max<uint32_t>(normal, 1000) : normal; }
+  uint32_t queueSize(uint32_t normal) const { return enabled_.load() ? std::max<uint32_t>(normal, 1000) : normal; }
   /// The simulator's answer topic (every node's first producer).
   const std::string& simulatorTopic() const { return simulator_topic_; }
 
@@ -40,6 +41,8 @@ public:
   /// has become ready). Call once the producers and inputs are known.
   void start(ros::NodeHandle& nh, const std::string& robot, std::function<void()> on_change);
   void addProducer(const std::string& topic, int lag = 0, bool final = false, int stage = 0);
+  /// Stops hearing and answering (a test's checker before it is torn down, while its spinner still runs).
+  void shutdown();
   void addInput(const std::string& topic);
 
   /// A message received on an input (resolved topic name); runs on_change.
@@ -62,6 +65,11 @@ public:
   }
   /// t_k of the period to compute (from the simulator's answer); valid once ready().
   ros::Time stamp() const;
+  /// A node that computes a period in two stages (a controller: its commands; then, once its safety layers have
+  /// answered, its observers, which take what the layers applied as it comes): for each period whose stage-0
+  /// inputs are in, runs `first` with t_k; with `second_stage` it answers that as a first stage and the period once
+  /// the stage-1 producers are in, without it at once. Call from on_change.
+  void runStages(bool second_stage, const std::function<void(const ros::Time&)>& first);
   /// Answers the period on `~sync`, or a first stage (not final) on `~sync_partial`; final moves on to the next.
   void answer(bool final = true);
 
@@ -70,7 +78,7 @@ private:
   /// Runs on_change, adding its wall time to the period's compute time (reported in the answer).
   void changed();
 
-  bool enabled_ = false;
+  std::atomic<bool> enabled_{false};
   std::string simulator_topic_;
   std::string node_name_;
   std::string robot_;
@@ -84,7 +92,8 @@ private:
   /// A node with several callback threads (a test's checker) may call in from any; on_change runs under it.
   mutable std::recursive_mutex mutex_;
   uint64_t next_period_ = 0;
-  int64_t compute_ns_ = 0;  ///< [ns] wall time in on_change since the last final answer
+  bool first_stage_answered_ = false;  ///< runStages: the current period's first stage is out
+  int64_t compute_ns_ = 0;             ///< [ns] wall time in on_change since the last final answer
 };
 
 }  // namespace formation_control
