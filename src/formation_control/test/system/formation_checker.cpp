@@ -374,6 +374,10 @@ protected:
   void judgeBroadcast(const PlatoonState::ConstPtr& m)
   {
     const double t = m->header.stamp.toSec();
+    if (t > judge_until_ + 1e-9)
+    {
+      return;  // after the run's end: how far a flat-out run got before the checker stopped is not the run's
+    }
     for (bool have : have_pose_)
     {
       if (!have)
@@ -668,6 +672,7 @@ protected:
   std::deque<PlatoonState::ConstPtr> pending_broadcasts_;            ///< not yet judged (drainJudged)
   std::vector<std::deque<ObserverState::ConstPtr>> pending_states_;  ///< per robot, not yet judged
   double last_judged_stamp_ = -std::numeric_limits<double>::infinity();
+  double judge_until_ = std::numeric_limits<double>::infinity();  ///< [s] the run's end: later broadcasts not judged
   /// Ground truth per robot (stamp [s], pose): the robots' messages do not arrive together, so the checker
   /// evaluates every robot at one common time by interpolation.
   std::vector<std::deque<std::pair<double, Pose2D>>> histories_;
@@ -723,6 +728,10 @@ TEST_F(FormationChecker, Run)
     std::lock_guard<std::mutex> lock(mutex_);
     killed_at_ = ros::Time::now().toSec();
     until = std::max(duration_, killed_at_ + 5.0);
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    judge_until_ = until;
   }
   ASSERT_TRUE(runUntil(until)) << "the simulated clock stopped";
   // Flat out the clock runs ahead of what this checker has judged: judge everything up to `until` first.
