@@ -10,6 +10,7 @@ recorder) twice on a master of its own: once on an idle machine, once beside two
 """
 import math
 import os
+import signal
 import socket
 import subprocess
 import tempfile
@@ -146,7 +147,8 @@ class SyncDeterminism(unittest.TestCase):
             work, "hung")
         log_path = os.path.join(work, "hung.log")
         with open(log_path, "w") as log:
-            launch = subprocess.Popen(command, cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT)
+            launch = subprocess.Popen(command, cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT,
+                                      start_new_session=True)
             try:
                 killed, why = False, "the run did not start"
                 for _ in range(120):  # the run starts within a minute (capped at 5x real time)
@@ -162,8 +164,13 @@ class SyncDeterminism(unittest.TestCase):
                 launch.wait(timeout=60)
                 ended_after = time.time() - began
             finally:
-                if launch.poll() is None:
-                    launch.kill()
+                # The whole process group: a roslaunch killed alone leaves its nodes running.
+                for signum in (signal.SIGINT, signal.SIGKILL):
+                    try:
+                        os.killpg(launch.pid, signum)
+                    except ProcessLookupError:
+                        break
+                    time.sleep(3.0)
         text = open(log_path, errors="replace").read()
         print("the run ended %.1f s (wall) after the failure schedule was killed" % ended_after)
         self.assertRegex(text, r"sync mode: no answer within 3\.0+ s \(wall\) for period \d+ \(t = [\d.]+ s\): "

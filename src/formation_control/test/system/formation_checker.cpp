@@ -729,7 +729,9 @@ TEST_F(FormationChecker, Run)
     killed_at_ = ros::Time::now().toSec();
     until = std::max(duration_, killed_at_ + 5.0);
   }
+  if (ros::Time::isSimTime())
   {
+    // On sim time `until` is the run's end; on the wall clock (the stand-in fleet) the run ends on its own.
     std::lock_guard<std::mutex> lock(mutex_);
     judge_until_ = until;
   }
