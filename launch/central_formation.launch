@@ -86,7 +86,8 @@
     <param name="command_topic" value="$(eval ('safety_demand' if safety else 'cmd_vel') + ('_sent' if command_link else ''))"/>
     <param if="$(arg safety)" name="applied_topic" value="safety_applied"/>
     <param name="compensate_broadcast_age" value="$(arg link)"/>
-    <param if="$(arg command_link)" name="command_latency" value="$(arg link_delay)"/>
+    <!-- The feed-forward lead: the link's delay and the robots' command path (one SIP cycle, 0.1 s). -->
+    <param name="command_latency" value="$(eval (float(link_delay) if command_link else 0.0) + 0.1)"/>
   </node>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
         args="-O $(arg bag) -e '/platoon/state|/platoon/command|/rosout|/diagnostics|/[^/]+/(odom|pose|cmd_vel|observer_state|battery|safety_demand|safety_intervention_time)'"/>

@@ -22,6 +22,8 @@
        for a run in a world)"/>
   <arg name="start_timeout" default="120" doc="[s] wall for every node to come up before the run fails"/>
   <arg name="safety" default="true" doc="the sonar safety layer (sonar on)"/>
+  <arg name="command_model" default="protocol" doc="the simulator's command model (docs/simulator.md): protocol as an
+       AmigoBot's driver and firmware execute cmd_vel | ideal exactly (the paper's unconstrained example)"/>
   <arg name="supervisor" default="false" doc="the drop-out supervisor (docs/dropout.md)"/>
   <arg name="link" default="false" doc="a lossy link on the broadcast and every cmd_vel (docs/link_emulator.md)"/>
   <arg name="link_delay" default="0.05"/>
@@ -43,6 +45,7 @@
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="sonar_rate" value="$(eval 10.0 if safety else 0.0)"/>
     <arg name="safety" value="$(arg safety)"/>
+    <arg name="command_model" value="$(arg command_model)"/>
     <arg name="supervisor" value="$(arg supervisor)"/>
     <arg name="sync_extra_nodes" value="$(eval '' if failures == '[]' else '/failure_schedule/sync')"/>
     <arg name="link" value="$(arg link)"/>

@@ -27,6 +27,14 @@
   <arg name="sync_relay" default="" doc="sync mode with broadcast_topic: the answer topic of the node that relays
        the broadcast to /platoon/state (the controllers wait for it instead of the broadcaster)"/>
   <arg name="odometry_noise" default="false"/>
+  <arg name="command_model" default="protocol" doc="protocol: the simulator executes cmd_vel as an AmigoBot's driver
+       and firmware would (docs/simulator.md, Command model: whole mm/s and deg/s with the driver's remainder
+       carrying, one SIP cycle late, the firmware's accelerations), and the observers integrate what was sent
+       (ROBOT/cmd_vel_applied); ideal: cmd_vel executed exactly, for comparison"/>
+  <arg name="firmware_latency" default="0.1" doc="[s] with command_model protocol: from a command to the firmware
+       acting on it (one AmigoBot SIP cycle)"/>
+  <arg name="command_carry" default="true" doc="with command_model protocol: the driver's remainder carrying; false
+       rounds each command alone (a stand-in for a driver without it: the rounding plateau)"/>
   <arg name="sonar_rate" default="10.0" doc="sonar firings per second per transducer; 0 disables sonar (not with
        safety:=true: the safety layer then holds every robot, its sonar being stale)"/>
   <arg name="safety" default="true" doc="a sonar safety layer between each robot's controller and its cmd_vel
@@ -59,8 +67,9 @@
   <arg name="link_outages" default="[]" doc="the broadcast link's outages, [[start, duration], ...] in seconds
        after its first message"/>
   <arg name="link_cmd_vel_outages" default="[]" doc="every cmd_vel link's outages, as link_outages"/>
-  <arg name="command_latency" default="$(eval link_delay if link and link_cmd_vel else 0.0)" doc="[s] the observer
-       controllers take the track's feed-forward this far ahead (a cmd_vel link's mean delay)"/>
+  <arg name="command_latency" default="$(eval (link_delay if link and link_cmd_vel else 0.0) + (firmware_latency if command_model == 'protocol' else 0.0))"
+       doc="[s] the controllers take the track's feed-forward this far ahead: a cmd_vel link's mean delay and the
+       firmware's (command_model protocol)"/>
   <arg name="link_on_broadcast" value="$(arg link)"/>
   <arg name="link_on_cmd_vel" value="$(eval link and link_cmd_vel)"/>
   <!-- The drop-out supervisor (docs/dropout.md): a robot lost (pose stale, controller silent, driver disconnected,
@@ -99,6 +108,7 @@
   <arg name="relayed" value="$(eval broadcast_topic != '/platoon/state')"/>
   <arg name="wait_ground_truth" value="$(eval int(pose_source == 'ground_truth') + int(listeners) + int(supervisor))"/>
   <arg name="wait_odom" value="$(eval int(mode == 'decentralized'))"/>
+  <arg name="wait_cmd_vel_applied" value="$(eval int(mode == 'decentralized' and spawn_controllers and not link_on_cmd_vel))"/>
   <arg name="wait_cmd_vel" value="$(eval 1 + int(listeners))"/>
   <arg name="wait_observer_state" value="$(eval 1 + int(listeners) + int(supervisor))"/>
   <arg name="wait_state_per_robot" value="0"/>
@@ -116,6 +126,7 @@
     wait_for_robot_subscribers:
       ground_truth: $(arg wait_ground_truth)
       odom: $(arg wait_odom)
+      cmd_vel_applied: $(arg wait_cmd_vel_applied)
       cmd_vel: $(arg wait_cmd_vel)
       observer_state: $(arg wait_observer_state)
       safety_demand: $(arg wait_safety)
@@ -158,6 +169,9 @@
     <param name="odometry_noise" value="$(arg odometry_noise)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="sonar_rate" value="$(arg sonar_rate)"/>
+    <param name="command_model" value="$(arg command_model)"/>
+    <param name="command_carry" value="$(arg command_carry)"/>
+    <param name="firmware_latency" value="$(arg firmware_latency)"/>
   </node>
   <group unless="$(arg sync)">
     <include file="$(find amigobot_sim)/launch/amigobot_sim.launch">
@@ -167,6 +181,9 @@
       <arg name="sonar_rate" value="$(arg sonar_rate)"/>
       <arg name="seed" value="$(arg seed)"/>
       <arg name="world" value="$(arg world)"/>
+      <arg name="command_model" value="$(arg command_model)"/>
+      <arg name="command_carry" value="$(arg command_carry)"/>
+      <arg name="firmware_latency" value="$(arg firmware_latency)"/>
     </include>
   </group>
 
@@ -215,6 +232,7 @@
       <param name="command_latency" value="$(arg command_latency)"/>
       <param name="sync_broadcaster" value="$(arg sync_broadcaster)"/>
       <param name="sync_supervisor" value="$(arg sync_supervisor)"/>
+      <param unless="$(arg link_on_cmd_vel)" name="robot_applied_topic" value="cmd_vel_applied"/>
       <rosparam if="$(arg link_on_cmd_vel)" ns="link_params" subst_value="true">
         delay: $(arg link_delay)
         jitter: $(arg link_jitter)
@@ -256,5 +274,5 @@
        Not waited for: rosbag subscribes to regex matches only once the clock runs (it waits for a valid time);
        launch/main_job.launch records named topics and is waited for. -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="screen"
-        args="-O $(arg bag) -e '/platoon/state|/platoon/state_sent|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|cmd_vel_sent|observer_state|safety_demand|safety_intervention_time)'"/>
+        args="-O $(arg bag) -e '/platoon/state|/platoon/state_sent|/platoon/command|/rosout|/diagnostics|/[^/]+/(ground_truth|cmd_vel|cmd_vel_sent|cmd_vel_applied|observer_state|safety_demand|safety_intervention_time)'"/>
 </launch>

@@ -121,12 +121,16 @@ print(" ".join("/%s/%s" % (r, t) for r in yaml.safe_load(open(sys.argv[1]))["rob
     "scenarios/$s.yaml" "$record_sonar")"
   marker_radius=0.18   # AmigoBot-sized footprints in rviz; the paper's example is 30 m wide: draw them 0.8 m
   [ "$s" = paper_section4 ] && marker_radius=0.8
+  # The paper's example is no AmigoBot (2 m/s, unconstrained): cmd_vel executed exactly; every other run with the
+  # robots' command path (docs/simulator.md, "Command model").
+  command_model=protocol
+  [ "$s" = paper_section4 ] && command_model=ideal
   port="$(free_port)"
   export ROS_MASTER_URI="http://localhost:$port"
   # One launch: the simulator holds the clock at 0 until the recorder and every controller listen, and the
   # recorder (required) ends the launch after `duration` s of sim time.
   roslaunch -p "$port" launch/main_job.launch spec:="$REPO_ROOT/scenarios/$s.yaml" \
-    design:="$results/designs/$s.design.yaml" mode:="$mode" marker_radius:="$marker_radius" \
+    design:="$results/designs/$s.design.yaml" mode:="$mode" marker_radius:="$marker_radius" command_model:="$command_model" \
     bag:="$bag" duration:="$duration" robot_topics:="$robot_topics" "$@" > "$results/logs/$name.log" 2>&1 &
   launch_pids=($!)
   wait "${launch_pids[0]}" || true   # roslaunch ends when the required recorder does, or when a node fails

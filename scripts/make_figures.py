@@ -585,8 +585,10 @@ def summary_rows(m):
 def write_summary(path, runs, metrics, designs, figures, captures, args, dropout=None):
     lines = ["# Main job results", "",
              "Simulated formations (amigobot_sim, ground-truth poses for the broadcaster, no odometry noise, "
-             "sync mode: the same result on any machine, docs/simulator.md), judged from ground truth as the system rostests do: formation error = max(|h|, "
-             "|theta_bar|) with the active shape, tolerance %.2f m/rad. Times are simulated seconds: since the first "
+             "sync mode: the same result on any machine; the robots' command path modelled, as a driver and the "
+             "firmware execute cmd_vel, except for the paper's unconstrained example; docs/simulator.md), judged "
+             "from ground truth as the system rostests do: formation error = max(|h|, |theta_bar|) with the active "
+             "shape, tolerance %.2f m/rad. Times are simulated seconds: since the first "
              "controller command for the paper's example (its plots start there), on the schedule's clock (sim time) "
              "for scenarios with schedule events; convergence times count from each event (from the first command "
              "for the first). The observer error is |z_i - L_i S|_inf with S from ground truth and L_i from the "

@@ -5,15 +5,15 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs formation_control geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs std_srvs tf2
-  tf2_ros)
+  diagnostic_msgs formation_control formation_design geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs
+  std_msgs std_srvs tf2 tf2_ros)
 find_package(Threads REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_msgs formation_control geometry_msgs nav_msgs nodelet pluginlib roscpp sensor_msgs std_msgs
-                 std_srvs tf2 tf2_ros
+  CATKIN_DEPENDS diagnostic_msgs formation_control formation_design geometry_msgs nav_msgs nodelet pluginlib roscpp
+                 sensor_msgs std_msgs std_srvs tf2 tf2_ros
 )
 
 set(AMIGOBOT_WARNINGS -Wall -Wextra -Werror)
@@ -25,7 +25,8 @@ add_library(${PROJECT_NAME}_core
   src/byte_stream.cpp src/emulator.cpp src/packet_parser.cpp src/protocol.cpp src/robot_client.cpp
   src/robot_params.cpp src/session.cpp src/sip.cpp)
 target_compile_options(${PROJECT_NAME}_core PRIVATE ${AMIGOBOT_WARNINGS})
-target_link_libraries(${PROJECT_NAME}_core PUBLIC Threads::Threads)
+# formation_design: the command resolution (remainder carrying) shared with the simulator's command model.
+target_link_libraries(${PROJECT_NAME}_core PUBLIC ${formation_design_LIBRARIES} Threads::Threads)
 
 add_executable(amigobot_emulator src/emulator_main.cpp)
 target_compile_options(amigobot_emulator PRIVATE ${AMIGOBOT_WARNINGS})

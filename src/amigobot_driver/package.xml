@@ -21,6 +21,7 @@
   <depend>std_srvs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>formation_control</depend>
+  <depend>formation_design</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <exec_depend>rospy</exec_depend>

@@ -115,6 +115,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_sonar_world.cpp
     test/test_exact_sonar.cpp
     test/test_simulator.cpp
+    test/test_command_model.cpp
     test/test_mrpt_traps.cpp
     test/test_sim_options.cpp
     test/test_start_gate.cpp

@@ -197,6 +197,11 @@ if(CATKIN_ENABLE_TESTING)
         if(spec STREQUAL "room_track3" AND mode STREQUAL "decentralized")
           set(fc_observer_args max_observer_error:=0.02)
         endif()
+        # The paper's example is not an AmigoBot (2 m/s, unconstrained accelerations, as the paper simulates it):
+        # no robot's command path to model (docs/simulator.md, "Command model"). Every other spec runs with it.
+        if(spec STREQUAL "paper_section4")
+          set(fc_observer_args command_model:=ideal)
+        endif()
         add_rostest(${FC_SYSTEM_TEST_DIR}/formation.test ARGS scenario:=${spec} mode:=${mode} ${fc_observer_args}
                     DEPENDENCIES formation_checker)
       endforeach()
@@ -239,6 +244,11 @@ if(CATKIN_ENABLE_TESTING)
       # Over an emulated wireless link (50 ms, 20 ms jitter, 10 % loss) on the broadcast and on every command.
       add_rostest(${FC_SYSTEM_TEST_DIR}/fleet/fleet.test ARGS variant:=link mode:=centralized
                   DEPENDENCIES formation_checker)
+      # What the robots execute: one spec in the simulator's command model and on the stand-in fleet, with and
+      # without the driver's remainder carrying; turn5 and switch3 on the fleet, one driver connecting late.
+      catkin_run_tests_target("python" "command_path" "rosunit-test_command_path.xml"
+        COMMAND "/usr/bin/python3 ${FC_SYSTEM_TEST_DIR}/fleet/test_command_path.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_command_path.xml"
+        DEPENDENCIES formation_checker design_formation)
       # The commands of docs/deployment.md, read from the page, against emulated robots.
       catkin_run_tests_target("python" "deployment_commands" "rosunit-test_deployment_commands.xml"
         COMMAND "/usr/bin/python3 ${FC_SYSTEM_TEST_DIR}/fleet/test_deployment_commands.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_deployment_commands.xml"

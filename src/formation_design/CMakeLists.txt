@@ -22,6 +22,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIR})
 # The design file library: types, tracks, number formatting, writer, reader, atomic file writes.
 add_library(${PROJECT_NAME}
   src/atomic_file.cpp
+  src/command_resolution.cpp
   src/design_reader.cpp
   src/design_writer.cpp
   src/number_format.cpp
@@ -47,7 +48,7 @@ install(TARGETS design_file_dump RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTIN
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(test_${PROJECT_NAME} test/test_main.cpp test/test_design_file.cpp test/test_number_format.cpp
+  catkin_add_gtest(test_${PROJECT_NAME} test/test_main.cpp test/test_command_resolution.cpp test/test_design_file.cpp test/test_number_format.cpp
     test/test_sync.cpp test/test_track.cpp)
   target_link_libraries(test_${PROJECT_NAME} ${PROJECT_NAME})
   target_compile_options(test_${PROJECT_NAME} PRIVATE ${FD_WARNINGS})

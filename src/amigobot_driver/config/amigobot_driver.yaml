@@ -4,6 +4,8 @@ baud: 9600                # serial line speed at connection (ARIA's default)
 switch_baud: 0            # after CONFIG, HOSTBAUD-switch a serial link to this rate (e.g. 38400); 0 = stay
 cmd_vel_timeout: 0.5      # s; no cmd_vel for this long stops the robot (must be > 0)
 use_vel2: false           # drive with VEL2 (wheel speeds, 20 mm/s steps) instead of VEL + RVEL
+carry_remainder: true     # carry each command's rounding remainder into the next (whole mm/s, deg/s): the mean
+                          # sent is the mean asked (docs/amigobot_protocol.md); false only to show the plateau
 initial_pose: [0.0, 0.0, 0.0]  # [x m, y m, theta rad] of the robot in map: static map -> <robot>/odom
 publish_map_transform: true    # false: a localiser publishes map -> <robot>/odom (initial_pose unused)
 map_frame: map

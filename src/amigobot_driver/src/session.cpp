@@ -65,6 +65,9 @@ Session::Session(std::unique_ptr<ByteStream> stream, SessionOptions options, con
   , cancel_(cancel)
   , clock_(std::move(clock))
   , parser_(options_.packet_gap_timeout_s)
+  , vel_rvel_(formation_design::CommandResolution{0.001, M_PI / 180.0, options_.carry_remainder})
+  , vel2_left_(options_.carry_remainder)
+  , vel2_right_(options_.carry_remainder)
 {}
 
 Session::~Session() = default;
@@ -347,6 +350,7 @@ bool Session::connectImpl(ConnectInfo* info, std::string* error)
   {
     std::lock_guard<std::mutex> lock(write_mutex_);
     commanded_ = VelocityCommand{};
+    quantizeLocked();  // a zero: the carry starts afresh on this connection
     sendMotionLocked();
   }
   connected_ = true;
@@ -386,18 +390,43 @@ bool Session::switchBaud(int target_baud, ConnectInfo* info)
   return false;
 }
 
-void Session::sendMotionLocked()
+void Session::quantizeLocked()
 {
+  VelocityCommand& c = commanded_;
   if (options_.use_vel2)
   {
-    const double v_mm_s = commanded_.linear_m_s * 1000.0;
-    const double dv_mm_s = commanded_.angular_rad_s / params_.diff_conv;
-    sendLocked(encodeVel2(v_mm_s - dv_mm_s, v_mm_s + dv_mm_s, params_.vel2_divisor));
+    // Wheel speeds in whole counts of the divisor, each within +-127 (ARIA's +128 wraps) and the speed limit.
+    const double divisor = params_.vel2_divisor;
+    const long limit =
+        std::min(127L, static_cast<long>(std::floor(max_linear_m_s_ * 1000.0 / std::max(divisor, 1.0) + 1e-9)));
+    const double v_mm_s = c.linear_m_s * 1000.0;
+    const double dv_mm_s = c.angular_rad_s / params_.diff_conv;
+    sent_vel2_left_ = static_cast<int>(vel2_left_.next((v_mm_s - dv_mm_s) / divisor, limit));
+    sent_vel2_right_ = static_cast<int>(vel2_right_.next((v_mm_s + dv_mm_s) / divisor, limit));
+    c.sent_linear_m_s = (sent_vel2_left_ + sent_vel2_right_) / 2.0 * divisor / 1000.0;
+    c.sent_angular_rad_s = (sent_vel2_right_ - sent_vel2_left_) / 2.0 * divisor * params_.diff_conv;
+    return;
+  }
+  const formation_design::QuantizedCommand q =
+      vel_rvel_.next(c.linear_m_s, c.angular_rad_s, max_linear_m_s_, max_angular_rad_s_);
+  sent_vel_ = static_cast<int>(q.linear_units);
+  sent_rvel_ = static_cast<int>(q.angular_units);
+  c.sent_linear_m_s = q.linear;
+  c.sent_angular_rad_s = q.angular;
+}
+
+void Session::sendMotionLocked()
+{
+  // What quantizeLocked() chose for the last command: a keep-alive repeats it (the carry moves only with commands).
+  if (options_.use_vel2)
+  {
+    const double divisor = params_.vel2_divisor;
+    sendLocked(encodeVel2(sent_vel2_left_ * divisor, sent_vel2_right_ * divisor, params_.vel2_divisor));
   }
   else
   {
-    sendLocked(encodeInt(VEL, static_cast<int>(std::lround(commanded_.linear_m_s * 1000.0))));
-    sendLocked(encodeInt(RVEL, static_cast<int>(std::lround(commanded_.angular_rad_s * 180.0 / M_PI))));
+    sendLocked(encodeInt(VEL, sent_vel_));
+    sendLocked(encodeInt(RVEL, sent_rvel_));
   }
   last_motion_send_s_ = clock_();
 }
@@ -415,8 +444,9 @@ VelocityCommand Session::setVelocity(double linear_m_s, double angular_rad_s)
   c.clamped = c.clamped || c.linear_m_s != linear_m_s || c.angular_rad_s != angular_rad_s;
   std::lock_guard<std::mutex> lock(write_mutex_);
   commanded_ = c;
+  quantizeLocked();
   sendMotionLocked();
-  return c;
+  return commanded_;
 }
 
 void Session::setMotorsEnabled(bool enabled)
@@ -527,6 +557,7 @@ void Session::close()
     {
       std::lock_guard<std::mutex> lock(write_mutex_);
       commanded_ = VelocityCommand{};
+      quantizeLocked();
       sendMotionLocked();
       sendLocked(encodeInt(ENABLE, 0));
     }

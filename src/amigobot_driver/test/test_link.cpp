@@ -372,6 +372,41 @@ TEST(Client, Vel2DrivesTheWheelsAndClampsToTheRobotLimits)
   client.stop();
 }
 
+TEST(Client, CarriesTheRoundingRemainderSoTheMeanTurnRateIsSent)
+{
+  // 0.3 deg/s, 100 commands: rounded alone, RVEL carries 0 every time; carried, 30 ones. The emulator's target
+  // follows each command as the protocol carried it.
+  constexpr double DEG = M_PI / 180.0;
+  for (const bool carry : {true, false})
+  {
+    const std::string path = ptyPath();
+    RobotEmulator emulator{EmulatorOptions{}};
+    emulator.startPty(path);
+    ClientOptions o = clientOptions(path);
+    o.session.carry_remainder = carry;
+    RobotClient client(o, ClientCallbacks{});
+    client.start();
+    ASSERT_TRUE(waitUntil([&] { return client.status().state == LinkState::CONNECTED; }, 3.0));
+    double sum_deg = 0.0;
+    for (int k = 0; k < 100; ++k)
+    {
+      const VelocityCommand c = client.command(0.2, 0.3 * DEG);
+      const double sent_deg = c.sent_angular_rad_s / DEG;
+      EXPECT_NEAR(sent_deg, std::round(sent_deg), 1e-9);
+      EXPECT_NEAR(c.sent_linear_m_s, 0.2, 1e-12);
+      sum_deg += sent_deg;
+      ASSERT_TRUE(waitUntil([&] { return std::abs(emulator.state().target_w_deg_s - sent_deg) < 1e-9; }, 0.5))
+          << "command " << k << ": sent " << sent_deg << " deg/s, the emulator's target is "
+          << emulator.state().target_w_deg_s;
+    }
+    EXPECT_NEAR(sum_deg, carry ? 30.0 : 0.0, 0.5 + 1e-9) << (carry ? "carrying" : "rounding");
+    // A stop is an exact zero and forgets the carry: the next small command starts afresh.
+    EXPECT_EQ(client.command(0.0, 0.0).sent_angular_rad_s, 0.0);
+    EXPECT_EQ(client.command(0.2, 0.3 * DEG).sent_angular_rad_s, 0.0);
+    client.stop();
+  }
+}
+
 TEST(Client, StopDisablesTheMotorsAndClosesTheSession)
 {
   const std::string path = ptyPath();

@@ -9,6 +9,10 @@
   <arg name="odometry_noise" default="true"/>
   <arg name="seed" default="1"/>
   <arg name="sonar_rate" default="10.0" doc="firings per second of each transducer; 0 disables sonar"/>
+  <arg name="command_model" default="ideal" doc="protocol: cmd_vel executed as a driver and the firmware would
+       (whole mm/s and deg/s with remainder carrying, one SIP cycle late, firmware accelerations); ideal: exactly"/>
+  <arg name="command_carry" default="true" doc="with command_model protocol: the driver's remainder carrying"/>
+  <arg name="firmware_latency" default="0.1" doc="[s] with command_model protocol: command to firmware action"/>
   <arg name="as_nodelet" default="false"/>
   <arg name="manager" default="amigobot_sim_manager"/>
 
@@ -23,6 +27,9 @@
       <param name="odometry_noise" value="$(arg odometry_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="sonar_rate" value="$(arg sonar_rate)"/>
+      <param name="command_model" value="$(arg command_model)"/>
+      <param name="command_carry" value="$(arg command_carry)"/>
+      <param name="firmware_latency" value="$(arg firmware_latency)"/>
     </node>
   </group>
   <group if="$(arg as_nodelet)">
@@ -36,6 +43,9 @@
       <param name="odometry_noise" value="$(arg odometry_noise)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="sonar_rate" value="$(arg sonar_rate)"/>
+      <param name="command_model" value="$(arg command_model)"/>
+      <param name="command_carry" value="$(arg command_carry)"/>
+      <param name="firmware_latency" value="$(arg firmware_latency)"/>
     </node>
   </group>
 </launch>

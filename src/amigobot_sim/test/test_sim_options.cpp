@@ -1,6 +1,9 @@
 // The shell's range rules without a roscore: every bad value is reported with its parameter's name.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "amigobot_sim/sim_options.h"
 
 using amigobot_sim::SimOptions;
@@ -71,4 +74,28 @@ TEST(SimOptions, PublishingPeriodsInSteps)
   EXPECT_EQ(o.diagnosticsEvery(), 100u);
   o.publish_rate = 1000.0;  // faster than the physics: every step
   EXPECT_EQ(o.publishEvery(), 1u);
+}
+
+TEST(SimOptions, CommandModelIsCheckedByParameterName)
+{
+  SimOptions o;
+  o.command_model = "exact";
+  o.firmware_latency = -0.1;
+  o.firmware_trans_accel = 0.0;
+  o.firmware_rot_accel_deg = std::nan("");
+  const std::string problems = o.validate();
+  EXPECT_NE(problems.find("command_model = 'exact' is invalid: must be 'protocol'"), std::string::npos) << problems;
+  EXPECT_NE(problems.find("firmware_latency = -0.1 is invalid"), std::string::npos) << problems;
+  EXPECT_NE(problems.find("firmware_trans_accel = 0 is invalid"), std::string::npos) << problems;
+  EXPECT_NE(problems.find("firmware_rot_accel_deg = nan is invalid"), std::string::npos) << problems;
+  EXPECT_EQ(std::count(problems.begin(), problems.end(), '\n'), 4) << problems;
+  o = SimOptions();
+  o.command_model = "protocol";
+  o.command_carry = false;
+  o.firmware_latency = 0.2;
+  o.applyDerived();
+  EXPECT_TRUE(o.simulator.command_model.protocol);
+  EXPECT_FALSE(o.simulator.command_model.resolution.carry);
+  EXPECT_DOUBLE_EQ(o.simulator.command_model.latency, 0.2);
+  EXPECT_NEAR(o.simulator.command_model.rot_accel, 100.0 * M_PI / 180.0, 1e-12);
 }

@@ -9,7 +9,12 @@ convergence time per event, the max formation error after settle_time, the min c
 how far apart the robots' controllers started, and how long after Ctrl-C the motors were disabled and roslaunch
 had exited. Needs a built workspace with devel/setup.bash sourced.
 
-  bench/fleet_benchmark.py [--runs 1] [--netns]
+With --command-path instead: for wedge3, turn5 and switch3, the settled error and settling time in the simulator
+with exact commands (command_model ideal), in the simulator with the robots' command path (protocol: whole mm/s
+and deg/s with the driver's remainder carrying, one SIP cycle of latency, the firmware's accelerations), and on
+the stand-in fleet (emulators, tf, safety layer), side by side (docs/simulator.md, "Command model").
+
+  bench/fleet_benchmark.py [--runs 1] [--netns] [--command-path]
 """
 import argparse
 import glob
@@ -21,6 +26,10 @@ import tempfile
 import time
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", ".."))
+sys.path.insert(0, os.path.join(REPO, "test", "fleet"))
+import stand_in_fleet  # noqa: E402  (after the path)
+
+COMMAND_PATH_SPECS = ["wedge3", "turn5", "switch3"]
 FLEET_TEST = os.path.join(REPO, "test", "fleet", "fleet.test")
 NETNS = os.path.join(REPO, "test", "fleet", "netns_fleet.py")
 CASES = [("pose_topic", "decentralized"), ("tf", "decentralized"), ("pose_topic", "centralized"),
@@ -97,11 +106,38 @@ def row(name, found):
         found["wall"])
 
 
+def command_path():
+    """The three ways of executing a command, side by side."""
+    def cell(found):
+        errors = [e["error"] for e in found["events"]]
+        settles = [e["settle"] for e in found["events"]]
+        if not errors:
+            return "- | -"
+        return "%.4f | %.1f" % (max(errors), max(settles))
+
+    print("| spec | sim ideal: error | settled after [s] | sim command model: error | settled after [s] | "
+          "stand-in fleet: error | settled after [s] |")
+    print("|---|---|---|---|---|---|---|")
+    for spec in COMMAND_PATH_SPECS:
+        ideal = stand_in_fleet.run_sim(spec, command_model="ideal")
+        model = stand_in_fleet.run_sim(spec, command_model="protocol")
+        fleet = stand_in_fleet.run_fleet(spec)
+        print("| %s | %s | %s | %s |" % (spec, cell(ideal), cell(model), cell(fleet)))
+        sys.stdout.flush()
+    print("(error: the largest over the events of the max formation error after settle_time; settled after: the "
+          "largest over the events of the time after the event from which the error stays below 0.05)")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", type=int, default=1)
     parser.add_argument("--netns", action="store_true", help="also each robot on its own machine (root)")
+    parser.add_argument("--command-path", action="store_true", help="sim ideal, sim command model and fleet")
     args = parser.parse_args()
+    if args.command_path:
+        for _ in range(args.runs):
+            command_path()
+        return 0
     print("| run | passed | settled after [s] per event | max error after settle | min distance [m] | peak v "
           "[m/s] | start spread [s] | motors off after Ctrl-C [s] | roslaunch exit [s] | links | wall [s] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")

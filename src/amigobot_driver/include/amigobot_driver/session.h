@@ -16,6 +16,8 @@
 #include "amigobot_driver/robot_params.h"
 #include "amigobot_driver/sip.h"
 
+#include <formation_design/command_resolution.h>
+
 namespace amigobot_driver
 {
 double monotonicSeconds();
@@ -32,7 +34,10 @@ struct SessionOptions
   double link_timeout_s = 2.0;        // no SIP for this long = link lost
   double packet_gap_timeout_s = 0.1;  // inter-byte gap that abandons a partial packet (ARIA: 100 ms)
   bool use_vel2 = false;              // drive with VEL2 (wheel speeds) instead of VEL + RVEL
-  double max_linear_m_s = 0.0;        // extra clamp below the robot's limit; 0 = the robot's limit
+  // Carry each command's rounding remainder into the next (docs/amigobot_protocol.md, "Command resolution"): the
+  // mean sent is the mean asked. Off: each command rounded alone, as ARIA does (for comparison tests only).
+  bool carry_remainder = true;
+  double max_linear_m_s = 0.0;  // extra clamp below the robot's limit; 0 = the robot's limit
   double max_angular_rad_s = 0.0;
 
   // Empty if valid, otherwise one message per bad option naming it, its value and the rule.
@@ -68,9 +73,11 @@ struct LinkStats
 
 struct VelocityCommand
 {
-  double linear_m_s = 0.0;
+  double linear_m_s = 0.0;  // the command after the clamps
   double angular_rad_s = 0.0;
   bool clamped = false;
+  double sent_linear_m_s = 0.0;  // what the protocol carried (whole units of VEL / RVEL or VEL2), in SI
+  double sent_angular_rad_s = 0.0;
 };
 
 class Session
@@ -131,8 +138,14 @@ private:
   double max_linear_m_s_ = 0.0;
   double max_angular_rad_s_ = 0.0;
 
+  // Quantises commanded_ into what is sent (with or without remainder carrying); the keep-alive repeats it.
+  void quantizeLocked();
+
   mutable std::mutex write_mutex_;  // guards the write side and the commanded motion
   VelocityCommand commanded_;
+  formation_design::CommandQuantizer vel_rvel_;              // VEL [mm/s] + RVEL [deg/s]
+  formation_design::RemainderCarry vel2_left_, vel2_right_;  // VEL2 [divisor mm/s] per wheel
+  int sent_vel_ = 0, sent_rvel_ = 0, sent_vel2_left_ = 0, sent_vel2_right_ = 0;
   double last_motion_send_s_ = 0.0;
   uint64_t commands_sent_ = 0;
 

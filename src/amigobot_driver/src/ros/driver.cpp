@@ -83,6 +83,7 @@ bool Driver::readSettings(Settings* settings, std::string* error)
   c.baud = p.integer("baud", c.baud);
   c.cmd_vel_timeout_s = p.number("cmd_vel_timeout", c.cmd_vel_timeout_s);
   c.session.use_vel2 = p.boolean("use_vel2", c.session.use_vel2);
+  c.session.carry_remainder = p.boolean("carry_remainder", c.session.carry_remainder);
   const std::vector<double> pose =
       p.numbers("initial_pose", {initial_pose_.begin(), initial_pose_.end()}, 3, "[x, y, theta] (m, m, rad)");
   std::copy(pose.begin(), pose.end(), initial_pose_.begin());
@@ -143,14 +144,18 @@ bool Driver::start(std::string* error)
   ROS_INFO_STREAM("amigobot_driver: robot '"
                   << robot_ << "' on " << settings.client.port << " (baud " << settings.client.baud
                   << "), cmd_vel_timeout " << settings.client.cmd_vel_timeout_s << " s, "
-                  << (settings.client.session.use_vel2 ? "VEL2" : "VEL/RVEL") << ", initial pose [" << initial_pose_[0]
-                  << ", " << initial_pose_[1] << ", " << initial_pose_[2] << "] in " << map_frame_);
+                  << (settings.client.session.use_vel2 ? "VEL2" : "VEL/RVEL")
+                  << (settings.client.session.carry_remainder ? " with remainder carrying" :
+                                                                " rounded without remainder carrying")
+                  << ", initial pose [" << initial_pose_[0] << ", " << initial_pose_[1] << ", " << initial_pose_[2]
+                  << "] in " << map_frame_);
   if (!settings.client.session.subtype_override.empty())
   {
     params_ = robotParamsForSubtype(settings.client.session.subtype_override).value();
   }
 
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 20);
+  cmd_vel_applied_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel_applied", 20);
   for (int k = 0; k < AMIGOBOT_SONAR_COUNT; ++k)
   {
     sonar_pubs_[static_cast<size_t>(k)] = nh_.advertise<sensor_msgs::Range>("sonar/" + std::to_string(k), 10);
@@ -236,15 +241,25 @@ void Driver::onCmdVel(const geometry_msgs::Twist::ConstPtr& msg)
   {
     ROS_WARN_THROTTLE(1.0, "amigobot_driver: cmd_vel with NaN/Inf (linear.x %f, angular.z %f) rejected: stopping",
                       msg->linear.x, msg->angular.z);
-    client_->command(0.0, 0.0);
+    publishApplied(client_->command(0.0, 0.0));
     return;
   }
   const VelocityCommand applied = client_->command(msg->linear.x, msg->angular.z);
+  publishApplied(applied);
   if (applied.clamped)
   {
     ROS_WARN_THROTTLE(5.0, "amigobot_driver: cmd_vel (%.3f m/s, %.3f rad/s) clamped to (%.3f, %.3f)", msg->linear.x,
                       msg->angular.z, applied.linear_m_s, applied.angular_rad_s);
   }
+}
+
+void Driver::publishApplied(const VelocityCommand& applied)
+{
+  // For the observer, which integrates what the robot was told (a command that found no link sends zeros).
+  geometry_msgs::Twist::Ptr msg(new geometry_msgs::Twist);
+  msg->linear.x = applied.sent_linear_m_s;
+  msg->angular.z = applied.sent_angular_rad_s;
+  cmd_vel_applied_pub_.publish(msg);
 }
 
 bool Driver::onEnableMotors(std_srvs::SetBool::Request& request, std_srvs::SetBool::Response& response)

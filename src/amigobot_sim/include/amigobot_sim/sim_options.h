@@ -25,8 +25,15 @@ struct SimOptions
   double sync_timeout{10.0};  ///< [s] wall time to wait for one period's answers before giving up (exit 1)
   /// Answer topics that must answer every period; "{robot}" in one stands for each robot of the world.
   std::vector<std::string> sync_nodes;
-  double publish_rate{50.0};  ///< odom/tf/ground_truth [Hz of simulated time]
-  double seed{1.0};           ///< read as a number; must be an integer >= 0 (copied to simulator.seed)
+  /// The robots' command path (SimulatorConfig::command_model): "protocol" as a driver and the firmware execute a
+  /// cmd_vel, "ideal" exactly.
+  std::string command_model{"ideal"};
+  bool command_carry{true};              ///< the driver's remainder carrying (off: plain rounding, for comparison)
+  double firmware_latency{0.1};          ///< [s] one SIP cycle
+  double firmware_trans_accel{0.3};      ///< [m/s^2] CONFIG transAccel
+  double firmware_rot_accel_deg{100.0};  ///< [deg/s^2] CONFIG rotAccel
+  double publish_rate{50.0};             ///< odom/tf/ground_truth [Hz of simulated time]
+  double seed{1.0};                      ///< read as a number; must be an integer >= 0 (copied to simulator.seed)
   double sonar_beam_width_deg{30.0};
   double sonar_ray_spacing_deg{1.0};
   std::string map_frame{"map"};
@@ -36,7 +43,8 @@ struct SimOptions
   /// as the shell's private parameters). Includes the simulator's own rules (validate(SimulatorConfig)) on the
   /// configuration that applyDerived() would produce.
   std::string validate() const;
-  /// Copies the derived values into `simulator` (seed, sonar angles in rad); call after validate() passed.
+  /// Copies the derived values into `simulator` (seed, sonar angles in rad, command model); call after validate()
+  /// passed.
   void applyDerived();
   /// Physics steps between odom/tf/ground_truth messages, and between diagnostics (1 Hz simulated).
   uint64_t publishEvery() const;

@@ -13,6 +13,7 @@
 #define AMIGOBOT_SIM_SIMULATOR_H
 
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -25,12 +26,28 @@
 #include "amigobot_sim/sonar.h"
 #include "amigobot_sim/world.h"
 
+#include <formation_design/command_resolution.h>
+
 namespace amigobot_sim
 {
 struct RobotSpec
 {
   std::string name;
   Pose2D initial_pose;  ///< in the map frame
+};
+
+/// What a robot's command path does to a cmd_vel before the wheels follow it (docs/simulator.md, "Command model").
+/// Off (ideal), the command is executed exactly from the next step, ramped with the design's accelerations. On
+/// (protocol), as a driver and the firmware would: the driver sends whole mm/s and deg/s (VEL, RVEL) with its
+/// remainder carrying (formation_design::CommandQuantizer), the firmware acts on it one SIP cycle later and ramps
+/// towards it with its own acceleration limits (CONFIG's transAccel, rotAccel).
+struct CommandModel
+{
+  bool protocol{false};
+  formation_design::CommandResolution resolution;  ///< VEL / RVEL steps and the driver's remainder carrying
+  double latency{0.1};                             ///< [s] command to effect: one AmigoBot SIP cycle
+  double trans_accel{0.3};                         ///< [m/s^2] firmware transAccel (AmigoBot: 300 mm/s^2)
+  double rot_accel{100.0 * M_PI / 180.0};          ///< [rad/s^2] firmware rotAccel (AmigoBot: 100 deg/s^2)
 };
 
 struct SimulatorConfig
@@ -43,6 +60,7 @@ struct SimulatorConfig
   uint64_t seed{1};
   double robot_radius{AMIGOBOT_RADIUS};
   bool motors_enabled{true};  ///< initial state of every robot's motors
+  CommandModel command_model;
 };
 
 /// Throws std::invalid_argument naming the offending field.
@@ -82,8 +100,10 @@ struct RobotState
   Pose2D ground_truth;    ///< map frame
   double v{0.0};          ///< actual forward speed [m/s]
   double omega{0.0};      ///< actual turn rate [rad/s]
-  double command_v{0.0};  ///< last accepted command (clamped)
+  double command_v{0.0};  ///< the command the wheels follow now (clamped; with the command model: sent, delayed)
   double command_omega{0.0};
+  double sent_v{0.0};  ///< what the last cmd_vel became on the way to the robot (clamped; quantised with the model)
+  double sent_omega{0.0};
   double last_command_time{-1.0};  ///< s; < 0: never commanded
   bool watchdog_stopped{true};     ///< no fresh command: target speed is zero
   bool motors_enabled{true};
@@ -124,8 +144,10 @@ public:
   Simulator(const SimulatorConfig& config, const std::vector<RobotSpec>& robots,
             std::shared_ptr<const World> world = std::make_shared<World>());
 
-  /// Sets a robot's velocity command (clamped to the limits). Non-finite values are rejected: the robot is
-  /// commanded to stop instead and false is returned. A failed robot ignores every command (returns true).
+  /// Sets a robot's velocity command (clamped to the limits; with the command model quantised as the driver sends
+  /// it, and acted on one latency later: state().sent_v/sent_omega say what was sent). Non-finite values are
+  /// rejected: the robot is commanded to stop instead and false is returned. A failed robot ignores every command
+  /// (returns true).
   bool setCommand(size_t robot, double v, double omega);
   void setMotorsEnabled(size_t robot, bool enabled);
   /// Teleports a robot (map frame); its odometry is moved to agree with the static map -> odom transform (the
@@ -184,8 +206,22 @@ private:
   /// Why a robot's disc cannot be at `pose` (another robot in the world or an obstacle overlaps it), or "".
   std::string placementConflict(size_t robot, const Pose2D& pose) const;
 
+  /// Commands sent, not yet acted on (command model), and the driver's quantiser, per robot.
+  struct CommandPath
+  {
+    struct Pending
+    {
+      double due;  ///< [s] when the firmware acts on it
+      double v, omega;
+    };
+    formation_design::CommandQuantizer quantizer;
+    std::deque<Pending> pending;
+  };
+  void clearCommandPath(size_t robot);
+
   SimulatorConfig config_;
   std::vector<RobotSpec> specs_;
+  std::vector<CommandPath> command_paths_;
   std::shared_ptr<const World> world_;
   std::vector<RobotState> robots_;
   std::vector<Odometry> odometry_;

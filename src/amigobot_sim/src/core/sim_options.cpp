@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace amigobot_sim
 {
@@ -26,6 +28,12 @@ std::string SimOptions::validate() const
   if (!(seed >= 0.0) || seed != std::floor(seed) || !(seed < 1.8e19))
   {
     out << "seed = " << seed << " is invalid: must be an integer >= 0\n";
+  }
+  if (command_model != "protocol" && command_model != "ideal")
+  {
+    out << "command_model = '" << command_model
+        << "' is invalid: must be 'protocol' (as a driver and the robot's firmware execute cmd_vel) or 'ideal' "
+           "(exactly)\n";
   }
   if (map_frame.empty())
   {
@@ -98,7 +106,22 @@ std::string SimOptions::validate() const
     out << "start_paused = true is invalid without wait_for_subscribers or wait_for_robot_subscribers: nothing "
            "would be waited for\n";
   }
+  const std::pair<const char*, double> command_numbers[] = {{"firmware_latency", firmware_latency},
+                                                            {"firmware_trans_accel", firmware_trans_accel},
+                                                            {"firmware_rot_accel_deg", firmware_rot_accel_deg}};
+  for (const auto& [name, value] : command_numbers)
+  {
+    const bool latency = std::string(name) == "firmware_latency";
+    if (!std::isfinite(value) || value < 0.0 || (!latency && value == 0.0))
+    {
+      out << name << " = " << value << " is invalid: must be " << (latency ? ">= 0 [s]" : "> 0") << "\n";
+    }
+  }
   SimOptions derived = *this;
+  const SimOptions defaults;
+  derived.firmware_latency = defaults.firmware_latency;  // judged above, by their parameter names
+  derived.firmware_trans_accel = defaults.firmware_trans_accel;
+  derived.firmware_rot_accel_deg = defaults.firmware_rot_accel_deg;
   derived.applyDerived();
   try
   {
@@ -116,6 +139,12 @@ void SimOptions::applyDerived()
   simulator.seed = seed >= 0.0 && seed < 1.8e19 ? static_cast<uint64_t>(seed) : 0;
   simulator.sonar.beam_width = sonar_beam_width_deg * DEG;
   simulator.sonar.ray_spacing = sonar_ray_spacing_deg * DEG;
+  CommandModel& model = simulator.command_model;
+  model.protocol = command_model == "protocol";
+  model.resolution.carry = command_carry;
+  model.latency = firmware_latency;
+  model.trans_accel = firmware_trans_accel;
+  model.rot_accel = firmware_rot_accel_deg * DEG;
 }
 
 uint64_t SimOptions::publishEvery() const

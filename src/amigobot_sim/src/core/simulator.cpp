@@ -113,6 +113,12 @@ void validate(const SimulatorConfig& config)
   requirePositive(config.limits.max_linear_acceleration, "limits.max_linear_acceleration");
   requirePositive(config.limits.max_angular_acceleration, "limits.max_angular_acceleration");
   requirePositive(config.watchdog_timeout, "watchdog_timeout");
+  const CommandModel& m = config.command_model;
+  requirePositive(m.resolution.linear_step, "command_model.resolution.linear_step");
+  requirePositive(m.resolution.angular_step, "command_model.resolution.angular_step");
+  requireNonNegative(m.latency, "command_model.latency");
+  requirePositive(m.trans_accel, "command_model.trans_accel");
+  requirePositive(m.rot_accel, "command_model.rot_accel");
   requirePositive(config.robot_radius, "robot_radius");
   const auto& n = config.odometry_noise;
   requireNonNegative(n.linear_variance_per_meter, "odometry_noise.linear_variance_per_meter");
@@ -172,6 +178,8 @@ Simulator::Simulator(const SimulatorConfig& config, const std::vector<RobotSpec>
     }
   }
   robots_.resize(specs_.size());
+  command_paths_.assign(specs_.size(),
+                        CommandPath{formation_design::CommandQuantizer(config_.command_model.resolution), {}});
   for (size_t i = 0; i < specs_.size(); ++i)
   {
     odometry_.emplace_back(config_.odometry_noise, robotSeed(i));
@@ -210,6 +218,7 @@ void Simulator::resetRobots()
     fresh.failed_at = robots_[i].failed_at;
     fresh.failures = robots_[i].failures;
     robots_[i] = fresh;  // condition ACTIVE: a reset revives failed robots
+    clearCommandPath(i);
     odometry_[i].reset(robotSeed(i));
   }
   robot_contacts_.assign(robots_.size(), std::vector<char>(robots_.size(), 0));
@@ -226,16 +235,34 @@ bool Simulator::setCommand(size_t robot, double v, double omega)
     return true;  // a failed robot hears nothing
   }
   r.last_command_time = time();
-  if (!std::isfinite(v) || !std::isfinite(omega))
+  const bool finite = std::isfinite(v) && std::isfinite(omega);
+  if (!finite)
   {
     ++r.rejected_commands;
-    r.command_v = 0.0;
-    r.command_omega = 0.0;
-    return false;
+    v = omega = 0.0;
   }
-  r.command_v = std::clamp(v, -config_.limits.max_linear_speed, config_.limits.max_linear_speed);
-  r.command_omega = std::clamp(omega, -config_.limits.max_angular_speed, config_.limits.max_angular_speed);
-  return true;
+  const MotionLimits& limits = config_.limits;
+  const CommandModel& model = config_.command_model;
+  if (!model.protocol)
+  {
+    r.command_v = r.sent_v = std::clamp(v, -limits.max_linear_speed, limits.max_linear_speed);
+    r.command_omega = r.sent_omega = std::clamp(omega, -limits.max_angular_speed, limits.max_angular_speed);
+    return finite;
+  }
+  CommandPath& path = command_paths_[robot];
+  const formation_design::QuantizedCommand sent =
+      path.quantizer.next(v, omega, limits.max_linear_speed, limits.max_angular_speed);
+  r.sent_v = sent.linear;
+  r.sent_omega = sent.angular;
+  path.pending.push_back({time() + model.latency, sent.linear, sent.angular});
+  return finite;
+}
+
+void Simulator::clearCommandPath(size_t robot)
+{
+  command_paths_[robot].pending.clear();
+  command_paths_[robot].quantizer.reset();
+  robots_[robot].sent_v = robots_[robot].sent_omega = 0.0;
 }
 
 void Simulator::setMotorsEnabled(size_t robot, bool enabled)
@@ -306,6 +333,7 @@ RequestResult Simulator::failRobot(const std::string& robot, const std::string& 
   }
   r.condition = *parsed == FailMode::STALL ? RobotCondition::STALLED : RobotCondition::REMOVED;
   holdStill(&r);
+  clearCommandPath(i);
   r.failed_at = time();
   ++r.failures;
   if (r.condition == RobotCondition::REMOVED)
@@ -361,6 +389,7 @@ RequestResult Simulator::reviveRobot(const std::string& robot, const std::vector
   const RobotCondition was = r.condition;
   r.condition = RobotCondition::ACTIVE;
   holdStill(&r);
+  clearCommandPath(i);
   if (!in_place)
   {
     r.ground_truth = {target.x, target.y, wrapAngle(target.theta)};
@@ -408,6 +437,13 @@ void Simulator::step()
     {
       continue;  // a failed robot does not move (and its watchdog does not count)
     }
+    std::deque<CommandPath::Pending>& pending = command_paths_[i].pending;
+    while (!pending.empty() && pending.front().due <= now + TIME_EPSILON)
+    {
+      r.command_v = pending.front().v;  // the firmware acts on what was sent one latency ago
+      r.command_omega = pending.front().omega;
+      pending.pop_front();
+    }
     double target_v = 0.0;
     double target_omega = 0.0;
     const bool fresh =
@@ -428,8 +464,12 @@ void Simulator::step()
       r.v = 0.0;
       r.omega = 0.0;
     }
-    const RampStep v = rampToward(r.v, target_v, config_.limits.max_linear_acceleration, dt);
-    const RampStep w = rampToward(r.omega, target_omega, config_.limits.max_angular_acceleration, dt);
+    // With the command model the firmware's acceleration limits, otherwise the design's.
+    const CommandModel& model = config_.command_model;
+    const double linear_acceleration = model.protocol ? model.trans_accel : config_.limits.max_linear_acceleration;
+    const double angular_acceleration = model.protocol ? model.rot_accel : config_.limits.max_angular_acceleration;
+    const RampStep v = rampToward(r.v, target_v, linear_acceleration, dt);
+    const RampStep w = rampToward(r.omega, target_omega, angular_acceleration, dt);
     r.ground_truth = integrateArc(r.ground_truth, v.mean, w.mean, dt);
     odometry_[i].addIncrement(v.mean * dt, w.mean * dt, dt);
     r.v = v.end;

@@ -330,6 +330,11 @@ bool SimulatorRos::readParameters(SimOptions& options, std::string& error)
   config.sonar.min_range = params.number("sonar_min_range", config.sonar.min_range);
   config.sonar.range_noise_std = params.number("sonar_noise_std", config.sonar.range_noise_std);
   config.sonar.sequential = params.boolean("sonar_sequential", config.sonar.sequential);
+  options.command_model = params.text("command_model", options.command_model);
+  options.command_carry = params.boolean("command_carry", options.command_carry);
+  options.firmware_latency = params.number("firmware_latency", options.firmware_latency);
+  options.firmware_trans_accel = params.number("firmware_trans_accel", options.firmware_trans_accel);
+  options.firmware_rot_accel_deg = params.number("firmware_rot_accel_deg", options.firmware_rot_accel_deg);
   options.lockstep = params.boolean("lockstep", options.lockstep);
   options.sync = params.boolean("sync", options.sync);
   options.sync_period = params.number("sync_period", options.sync_period);

@@ -106,6 +106,8 @@ void SimulatorRos::advertise()
     io.ground_truth_key = io.ground_truth.pub.getTopic();
     io.sonar_key = robot_nh.resolveName("sonar");
     io.cmd_vel_key = robot_nh.resolveName("cmd_vel");
+    io.cmd_vel_applied = advertiseCounted<geometry_msgs::Twist>(robot_nh, "cmd_vel_applied", queue);
+    io.cmd_vel_applied_key = io.cmd_vel_applied.pub.getTopic();
     io.cmd_vel = robot_nh.subscribe<geometry_msgs::Twist>(
         "cmd_vel", 10, [this, i](const geometry_msgs::Twist::ConstPtr& msg) { onCommand(i, msg); }, ros::VoidConstPtr(),
         ros::TransportHints().tcpNoDelay());

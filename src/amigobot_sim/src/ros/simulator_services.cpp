@@ -140,7 +140,18 @@ void SimulatorRos::onCommand(size_t robot, const geometry_msgs::Twist::ConstPtr&
                          " stopping the robot",
                          io_[robot].name.c_str(), msg->linear.x, msg->angular.z);
     }
-    sync_gate_.onMessage(io_[robot].cmd_vel_key);
+    // What the command path sent (quantised with the command model), for the observer to integrate; in sync mode
+    // announced with the next period, which the observer computes after integrating it.
+    RobotIo& io = io_[robot];
+    if (sim_->active(robot))
+    {
+      geometry_msgs::Twist::Ptr applied(new geometry_msgs::Twist);
+      applied->linear.x = sim_->state(robot).sent_v;
+      applied->angular.z = sim_->state(robot).sent_omega;
+      io.cmd_vel_applied.pub.publish(applied);
+      ++io.cmd_vel_applied_sent;
+    }
+    sync_gate_.onMessage(io.cmd_vel_key);
     complete = options_.sync && sync_gate_.ready(sync_period_index_);
   }
   if (complete && pacer_)

@@ -143,6 +143,7 @@ void SimulatorRos::publishSyncAnswer()
     answer.published.emplace_back(io.ground_truth_key, io.ground_truth_sent);
     answer.published.emplace_back(io.odom_key, io.odom_sent);
     answer.published.emplace_back(io.sonar_key, io.sonar_sent);
+    answer.published.emplace_back(io.cmd_vel_applied_key, io.cmd_vel_applied_sent);
   }
   diagnostic_msgs::DiagnosticStatus::Ptr msg(new diagnostic_msgs::DiagnosticStatus);
   formation_design::toStatus(answer, msg.get());

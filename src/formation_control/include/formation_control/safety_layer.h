@@ -55,10 +55,11 @@ struct SafetyConfig
   formation_design::Limits limits;  ///< the design's limits (speeds clamp the output)
   double deceleration = 0.24;       ///< [m/s^2] braking assumed; at most limits.max_linear_acceleration
   double margin = 0.1;              ///< [m] from the robot's surface to the echo when it has stopped
-  /// [s] from an echo to the robot braking: control period plus actuation. SafetyLayer::step assumes more when the
-  /// demands come further apart (a loaded machine, a lossy link): the longest interval of the last
-  /// latency_memory [s] plus half of this.
-  double latency = 0.1;
+  /// [s] from an echo to the robot braking: the control period (0.05 s), the robot's command path (the firmware
+  /// acts one SIP cycle, 0.1 s, after the command; docs/simulator.md, "Command model") and the sonar's age.
+  /// SafetyLayer::step assumes more when the demands come further apart (a loaded machine, a lossy link): the
+  /// longest interval of the last latency_memory [s] plus half of this.
+  double latency = 0.2;
   double latency_memory = 2.0;
   double robot_radius = formation_design::AMIGOBOT_RADIUS;  ///< [m]
   /// [m] beyond the radius at each side: the swept path counted as ahead. The path follows the arc the command

@@ -20,7 +20,7 @@ int main(int argc, char** argv)
   ros::init(argc, argv, "spawn_controllers");
   ros::NodeHandle nh, pnh("~");
   formation_control::Design design;
-  std::string manager, type, sync_broadcaster, sync_supervisor;
+  std::string manager, type, sync_broadcaster, sync_supervisor, robot_applied_topic;
   bool controllers = true, safety = false, link = false;
   XmlRpc::XmlRpcValue safety_params, link_params;
   double rate = 20.0, timeout = 0.3, wait = 30.0, command_latency = 0.0;
@@ -44,6 +44,8 @@ int main(int argc, char** argv)
     // Sync mode: whose answers announce the broadcast the controllers receive (the broadcast link's, with one).
     sync_broadcaster = params.text("sync_broadcaster", "");
     sync_supervisor = params.text("sync_supervisor", "");  // with the drop-out supervisor
+    // The robot's command path publishes what it sent (the simulator's or a driver's cmd_vel_applied).
+    robot_applied_topic = params.text("robot_applied_topic", "");
     params.throwIfAnyProblem();
     if (pnh.hasParam("safety_params") &&
         (!pnh.getParam("safety_params", safety_params) || safety_params.getType() != XmlRpc::XmlRpcValue::TypeStruct))
@@ -160,6 +162,7 @@ int main(int argc, char** argv)
       ros::param::set(name + "/rate", rate);
       ros::param::set(name + "/timeout", timeout);
       ros::param::set(name + "/command_latency", command_latency);
+      ros::param::set(name + "/robot_applied_topic", robot_applied_topic);
       if (!sync_broadcaster.empty())
       {
         ros::param::set(name + "/sync_broadcaster", sync_broadcaster);

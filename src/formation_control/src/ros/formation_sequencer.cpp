@@ -11,10 +11,20 @@ FormationSequencer::FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh) 
 {
   ParameterReader params(pnh);
   const bool run_schedule = params.boolean("run_schedule", true);
-  const std::string origin = params.choice("time_origin", ros::Time::isSimTime() ? "zero" : "start", {"zero", "start"});
+  // The schedule's t = 0: sim time 0 (the simulator starts when every node listens); on the wall clock the first
+  // broadcast with every robot of the design in it, when the formation starts, however late a robot connects
+  // (docs/fleet_file.md); "start" is this node's own start.
+  const std::string origin =
+      params.choice("time_origin", ros::Time::isSimTime() ? "zero" : "formation", {"zero", "start", "formation"});
+  const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
   sync_ = std::make_unique<SyncPort>(params, pnh);
   params.throwIfAnyProblem();
   origin_at_start_ = origin == "start";
+  if (origin == "formation")
+  {
+    waiting_for_formation_ = true;
+    platoon_sub_ = nh.subscribe(platoon_topic, 5, &FormationSequencer::onPlatoon, this);
+  }
   cursor_ = std::make_unique<ScheduleCursor>(run_schedule ? design_.scenario.schedule : std::vector<ScheduleEntry>());
   command_pub_ = nh.advertise<FormationCommand>("/platoon/command", 10, true);
   switch_srv_ = pnh.advertiseService("switch_formation", &FormationSequencer::onSwitch, this);
@@ -33,11 +43,13 @@ FormationSequencer::FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh) 
 
 void FormationSequencer::onTimer(const ros::TimerEvent&)
 {
+  std::lock_guard<std::mutex> lock(mutex_);
   runSchedule(ros::Time::now().toSec());
 }
 
 void FormationSequencer::onSyncChange()
 {
+  std::lock_guard<std::mutex> lock(mutex_);
   while (sync_->ready())
   {
     // The commands due at t_k go out before the answer, so the broadcaster applies them in period k.
@@ -48,8 +60,26 @@ void FormationSequencer::onSyncChange()
   }
 }
 
+void FormationSequencer::onPlatoon(const PlatoonState::ConstPtr& msg)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (origin_set_ || msg->halt || msg->robots.size() != static_cast<size_t>(design_.robotCount()))
+  {
+    return;
+  }
+  time_origin_ = msg->header.stamp.toSec();
+  origin_set_ = true;
+  ROS_INFO_STREAM("formation_sequencer: the formation started (first broadcast with all "
+                  << design_.robotCount() << " robots, stamp " << std::fixed << time_origin_
+                  << "): the schedule's t = 0");
+}
+
 void FormationSequencer::runSchedule(double now)
 {
+  if (!origin_set_ && waiting_for_formation_)
+  {
+    return;  // time_origin formation: not started yet
+  }
   if (!origin_set_)
   {
     time_origin_ = origin_at_start_ ? now : 0.0;
@@ -82,6 +112,7 @@ bool FormationSequencer::onSwitch(SwitchFormation::Request& request, SwitchForma
     response.message = "nothing to switch: give a shape, a heading or both";
     return true;
   }
+  std::lock_guard<std::mutex> lock(mutex_);
   FormationEvent event;
   event.shape = request.shape;
   event.has_heading = request.set_heading;

@@ -32,6 +32,8 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   // With the sonar safety layer: the demand goes to it, and what it applied comes back for the observer.
   const std::string command_topic = params.text("command_topic", "cmd_vel");
   const std::string applied_topic = params.text("applied_topic", "");
+  // What the robot was sent (the driver's or the simulator's command path), for the observer to integrate.
+  const std::string robot_applied_topic = params.text("robot_applied_topic", "");
   command_latency_ = params.number("command_latency", 0.0);
   if (command_latency_ < 0.0)
   {
@@ -69,6 +71,12 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
     applied_sub_ =
         nh.subscribe(applied_topic, 10, &ObserverControllerRos::onApplied, this, ros::TransportHints().tcpNoDelay());
   }
+  if (!robot_applied_topic.empty())
+  {
+    robot_applied_sub_ = nh.subscribe(robot_applied_topic, 10, &ObserverControllerRos::onRobotApplied, this,
+                                      ros::TransportHints().tcpNoDelay());
+    robot_applied_key_ = robot_applied_sub_.getTopic();
+  }
   platoon_sub_ =
       nh.subscribe(platoon_topic, 5, &ObserverControllerRos::onPlatoon, this, ros::TransportHints().tcpNoDelay());
   design_sub_ = nh.subscribe(design_topic, 1, &ObserverControllerRos::onDesign, this);
@@ -85,6 +93,10 @@ ObserverControllerRos::ObserverControllerRos(ros::NodeHandle nh, ros::NodeHandle
   sync_->addProducer(sync_broadcaster);
   sync_->addInput(odom_key_);
   sync_->addInput(platoon_key_);
+  if (robot_applied_sub_)
+  {
+    sync_->addInput(robot_applied_key_);  // the simulator's, announced with the next period's odometry
+  }
   if (!sync_supervisor.empty())
   {
     sync_->addProducer(sync_supervisor);
@@ -272,6 +284,8 @@ void ObserverControllerRos::handlePlatoon(const PlatoonState::ConstPtr& msg)
         nominal_speed_, laneCurvature(*track_, limits_, nominal_speed_, command_takes_effect_at, lane), lane));
   }
   const Vector y = observerMeasurement(broadcast, robot_index_, wrapAngle(theta - path_heading));
+  geometry_msgs::Twist::ConstPtr robot_applied;
+  robot_applied.swap(robot_applied_);
   if (decision.initialise)
   {
     controller_->reset();
@@ -282,7 +296,11 @@ void ObserverControllerRos::handlePlatoon(const PlatoonState::ConstPtr& msg)
   {
     // The last step's command and measurement were held until this broadcast's stamp: integrate the true interval
     // (longer than predicted after a lost broadcast). Then the wraps and events since the last used broadcast, the
-    // missed ones included: z keeps tracking L S.
+    // missed ones included: z keeps tracking L S. What the robot was sent replaces the step's input first.
+    if (robot_applied)
+    {
+      controller_->correctApplied({robot_applied->linear.x, robot_applied->angular.z});
+    }
     controller_->retimeLastStep(decision.dt);
     controller_->applyStateJump(decision.state_jump);
     if (decision.missed > 0 && decision.new_events > 0)
@@ -304,6 +322,7 @@ void ObserverControllerRos::handlePlatoon(const PlatoonState::ConstPtr& msg)
   publishCommand(cmd);
   flushPendingState();  // the layer never answered the last step: its state goes out as commanded
   awaiting_applied_ = static_cast<bool>(applied_sub_);  // the safety layer answers this step with what it applied
+  awaiting_robot_applied_ = static_cast<bool>(robot_applied_sub_);
   publishState(msg->header.stamp, y, step);
   reportStatus();
 }
@@ -343,6 +362,8 @@ void ObserverControllerRos::stop(const std::string& why)
   }
   running_ = false;
   awaiting_applied_ = false;
+  awaiting_robot_applied_ = false;
+  robot_applied_.reset();
   flushPendingState();
   status_ = why;
   tracker_->reset();  // the next valid broadcast starts a new run
@@ -373,6 +394,17 @@ void ObserverControllerRos::onApplied(const geometry_msgs::Twist::ConstPtr& msg)
   awaiting_applied_ = false;
   flushPendingState();
   sync_->received(applied_key_);  // last: the period may end now
+}
+
+void ObserverControllerRos::onRobotApplied(const geometry_msgs::Twist::ConstPtr& msg)
+{
+  // The first answer to the last step counts (the command path answers every command in order).
+  if (awaiting_robot_applied_ && running_)
+  {
+    robot_applied_ = msg;
+  }
+  awaiting_robot_applied_ = false;
+  sync_->received(robot_applied_key_);
 }
 
 void ObserverControllerRos::flushPendingState()

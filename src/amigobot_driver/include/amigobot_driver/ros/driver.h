@@ -37,6 +37,7 @@ private:
   bool readSettings(Settings* settings, std::string* error);
   void publishStaticTransforms(const RobotParams& params);
   void onCmdVel(const geometry_msgs::Twist::ConstPtr& msg);
+  void publishApplied(const VelocityCommand& applied);
   bool onEnableMotors(std_srvs::SetBool::Request& request, std_srvs::SetBool::Response& response);
   void onSip(const SipData& sip, const OdometryIntegrator& odometry);
   void onConnected(const ConnectInfo& info);
@@ -57,6 +58,7 @@ private:
 
   ros::Subscriber cmd_vel_sub_;
   ros::Publisher odom_pub_;
+  ros::Publisher cmd_vel_applied_pub_;  // what was sent for each cmd_vel (quantised as the protocol carries it)
   std::array<ros::Publisher, AMIGOBOT_SONAR_COUNT> sonar_pubs_;
   ros::Publisher battery_pub_;
   ros::Publisher motor_state_pub_;

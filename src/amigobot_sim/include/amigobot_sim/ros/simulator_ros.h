@@ -84,6 +84,7 @@ private:
   {
     std::string name;
     ros::Subscriber cmd_vel;
+    CountedPublisher cmd_vel_applied;  ///< what the command path sent for each cmd_vel (docs/simulator.md)
     CountedPublisher odom;
     CountedPublisher ground_truth;
     std::array<CountedPublisher, AMIGOBOT_SONAR_COUNT> sonar;
@@ -93,8 +94,8 @@ private:
     std::array<sensor_msgs::Range, AMIGOBOT_SONAR_COUNT> range_msgs;
     // Sync mode: what was published since the start, by key of the answer (resolved topic; "<ns>/sonar" for all
     // transducers), and the command topic the gate counts.
-    std::string odom_key, ground_truth_key, sonar_key, cmd_vel_key;
-    uint64_t odom_sent = 0, ground_truth_sent = 0, sonar_sent = 0;
+    std::string odom_key, ground_truth_key, sonar_key, cmd_vel_key, cmd_vel_applied_key;
+    uint64_t odom_sent = 0, ground_truth_sent = 0, sonar_sent = 0, cmd_vel_applied_sent = 0;
   };
 
   bool readParameters(SimOptions& options, std::string& error);

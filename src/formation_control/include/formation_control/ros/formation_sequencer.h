@@ -3,6 +3,7 @@
 #ifndef FORMATION_CONTROL_ROS_FORMATION_SEQUENCER_H
 #define FORMATION_CONTROL_ROS_FORMATION_SEQUENCER_H
 
+#include "formation_control/PlatoonState.h"
 #include "formation_control/SwitchFormation.h"
 #include "formation_control/platoon_functions.h"
 #include "formation_control/ros/sync_port.h"
@@ -10,13 +11,15 @@
 #include <ros/ros.h>
 
 #include <memory>
+#include <mutex>
 
 namespace formation_control
 {
 class FormationSequencer
 {
 public:
-  /// Private parameters: run_schedule (true), time_origin (zero | start; default zero on sim time).
+  /// Private parameters: run_schedule (true), time_origin (zero | start | formation; default zero on sim time,
+  /// formation on the wall clock: the first broadcast on platoon_topic [/platoon/state] with every robot in it).
   FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh);
 
 private:
@@ -24,6 +27,7 @@ private:
   /// The schedule at `now` [s on the ROS clock]: sends what has come due.
   void runSchedule(double now);
   void onSyncChange();
+  void onPlatoon(const PlatoonState::ConstPtr& msg);
   bool onSwitch(SwitchFormation::Request& request, SwitchFormation::Response& response);
   void send(const FormationEvent& event, const std::string& origin);
 
@@ -32,10 +36,13 @@ private:
   double time_origin_ = 0.0;  ///< [s] on the ROS clock
   bool origin_set_ = false;
   bool origin_at_start_ = false;
+  bool waiting_for_formation_ = false;  ///< time_origin formation: the origin is the formation's first broadcast
+  std::mutex mutex_;                    ///< the timer and the broadcast may run on two of a manager's threads
   uint32_t next_id_ = 1;
   ros::Publisher command_pub_;
   ros::ServiceServer switch_srv_;
   ros::Timer timer_;
+  ros::Subscriber platoon_sub_;  ///< time_origin formation, until the formation has started
   std::unique_ptr<SyncPort> sync_;
   ros::Time sync_now_;
 };

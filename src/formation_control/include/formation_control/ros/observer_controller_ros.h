@@ -102,6 +102,15 @@ private:
   ros::Subscriber applied_sub_;
   bool awaiting_applied_ = false;
   ObserverState::Ptr pending_state_;  ///< the last step's state until the safety layer's answer
+  /// The robot's command path (~robot_applied_topic: a driver's or the simulator's cmd_vel_applied): what it sent
+  /// to the robot, quantised as the protocol carries it. Kept until the next step, which integrates it in place of
+  /// the last step's input before anything else (so the order in which it and the layer's answer arrive does not
+  /// matter).
+  void onRobotApplied(const geometry_msgs::Twist::ConstPtr& msg);
+  ros::Subscriber robot_applied_sub_;
+  std::string robot_applied_key_;
+  bool awaiting_robot_applied_ = false;
+  geometry_msgs::Twist::ConstPtr robot_applied_;
 };
 
 }  // namespace formation_control
