@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
+#include <formation_control/ros/diagnostics.h>
 #include <formation_control/ros/parameter_reader.h>
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/BatteryState.h>
@@ -18,6 +18,8 @@ struct Driver::Settings
 {
   ClientOptions client;
 };
+
+using formation_control::toText;
 
 namespace
 {
@@ -35,18 +37,7 @@ geometry_msgs::Quaternion yawToQuaternion(double yaw)
 
 void addValue(diagnostic_msgs::DiagnosticStatus* status, const std::string& key, const std::string& value)
 {
-  diagnostic_msgs::KeyValue kv;
-  kv.key = key;
-  kv.value = value;
-  status->values.push_back(kv);
-}
-
-template <typename T>
-std::string str(const T& value)
-{
-  std::ostringstream out;
-  out << value;
-  return out.str();
+  status->values.push_back(formation_control::keyValue(key, value));
 }
 }  // namespace
 
@@ -399,12 +390,12 @@ void Driver::publishDiagnostics(const ros::TimerEvent&)
                                  (status.last_error.empty() ? "" : ": " + status.last_error);
   addValue(&link, "port", port_);
   addValue(&link, "state", linkStateName(status.state));
-  addValue(&link, "connections", str(status.connections));
-  addValue(&link, "failed attempts since last success", str(status.failed_attempts));
+  addValue(&link, "connections", toText(status.connections));
+  addValue(&link, "failed attempts since last success", toText(status.failed_attempts));
   if (status.ever_connected)
   {
     addValue(&link, "subtype", status.info.params.subtype);
-    addValue(&link, "baud", str(status.info.baud));
+    addValue(&link, "baud", toText(status.info.baud));
     addValue(&link, "firmware", status.info.has_config ? status.info.config.firmware_version : "(no CONFIG)");
     addValue(&link, "closed a stale session", status.info.closed_stale_session ? "yes" : "no");
   }
@@ -421,14 +412,14 @@ void Driver::publishDiagnostics(const ros::TimerEvent&)
                     slow                     ? "SIP rate low" :
                     errors > previous_errors ? "packet errors in the last second (line noise or baud?)" :
                                                "ok";
-  addValue(&packets, "SIP rate [Hz]", str(status.link.sip_rate_hz));
-  addValue(&packets, "SIPs", str(status.link.sips));
-  addValue(&packets, "bad checksums", str(status.link.parser.bad_checksums));
-  addValue(&packets, "truncated", str(status.link.parser.truncated));
-  addValue(&packets, "bad counts", str(status.link.parser.bad_counts));
-  addValue(&packets, "garbage bytes", str(status.link.parser.garbage_bytes));
-  addValue(&packets, "undecodable SIPs", str(status.link.sip_decode_errors));
-  addValue(&packets, "commands sent", str(status.link.commands_sent));
+  addValue(&packets, "SIP rate [Hz]", toText(status.link.sip_rate_hz));
+  addValue(&packets, "SIPs", toText(status.link.sips));
+  addValue(&packets, "bad checksums", toText(status.link.parser.bad_checksums));
+  addValue(&packets, "truncated", toText(status.link.parser.truncated));
+  addValue(&packets, "bad counts", toText(status.link.parser.bad_counts));
+  addValue(&packets, "garbage bytes", toText(status.link.parser.garbage_bytes));
+  addValue(&packets, "undecodable SIPs", toText(status.link.sip_decode_errors));
+  addValue(&packets, "commands sent", toText(status.link.commands_sent));
   array.status.push_back(packets);
 
   DiagnosticStatus watchdog;
@@ -436,11 +427,11 @@ void Driver::publishDiagnostics(const ros::TimerEvent&)
   watchdog.hardware_id = hardware_id;
   watchdog.level = status.watchdog_stopped ? DiagnosticStatus::WARN : DiagnosticStatus::OK;
   watchdog.message = status.watchdog_stopped ? "cmd_vel stale: robot stopped" : "ok";
-  addValue(&watchdog, "cmd_vel age [s]", std::isfinite(status.command_age_s) ? str(status.command_age_s) : "never");
-  addValue(&watchdog, "cmd_vel_timeout [s]", str(cmd_vel_timeout_s_));
-  addValue(&watchdog, "stops", str(status.watchdog_stops));
-  addValue(&watchdog, "applied linear [m/s]", str(status.applied.linear_m_s));
-  addValue(&watchdog, "applied angular [rad/s]", str(status.applied.angular_rad_s));
+  addValue(&watchdog, "cmd_vel age [s]", std::isfinite(status.command_age_s) ? toText(status.command_age_s) : "never");
+  addValue(&watchdog, "cmd_vel_timeout [s]", toText(cmd_vel_timeout_s_));
+  addValue(&watchdog, "stops", toText(status.watchdog_stops));
+  addValue(&watchdog, "applied linear [m/s]", toText(status.applied.linear_m_s));
+  addValue(&watchdog, "applied angular [rad/s]", toText(status.applied.angular_rad_s));
   array.status.push_back(watchdog);
 
   DiagnosticStatus robot;
@@ -464,7 +455,7 @@ void Driver::publishDiagnostics(const ros::TimerEvent&)
                     sip.leftStalled() || sip.rightStalled() ? "motor stall" :
                     !sip.motorsEnabled()                    ? "motors disabled" :
                                                               "ok";
-    addValue(&robot, "battery [V]", str(volts));
+    addValue(&robot, "battery [V]", toText(volts));
     addValue(&robot, "motors enabled", sip.motorsEnabled() ? "yes" : "no");
     addValue(&robot, "e-stop", sip.estopPressed() ? "pressed" : "released");
     addValue(&robot, "stall left/right",

@@ -3,7 +3,6 @@
 // sonar ranges and /diagnostics. When each is sent is the stepping's (simulator_start.cpp, sync_stepping.cpp).
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -13,8 +12,13 @@
 
 #include "amigobot_sim/ros/simulator_ros.h"
 
+#include <formation_control/ros/diagnostics.h>
+
 namespace amigobot_sim
 {
+using formation_control::keyValue;
+using formation_control::toText;
+
 namespace
 {
 geometry_msgs::Quaternion yawToQuaternion(double yaw)
@@ -41,21 +45,6 @@ void setDiagonal(boost::array<double, 36>& covariance, const std::array<double, 
   }
 }
 
-diagnostic_msgs::KeyValue keyValue(const std::string& key, const std::string& value)
-{
-  diagnostic_msgs::KeyValue kv;
-  kv.key = key;
-  kv.value = value;
-  return kv;
-}
-
-template <typename T>
-std::string str(const T& value)
-{
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 }  // namespace
 
 template <typename M>
@@ -375,25 +364,25 @@ void SimulatorRos::publishDiagnostics()
   if (sim_->collisionCount() > 0)
   {
     global.level = diagnostic_msgs::DiagnosticStatus::WARN;
-    global.message = str(sim_->collisionCount()) + " collisions";
+    global.message = toText(sim_->collisionCount()) + " collisions";
   }
   else if (!options_.lockstep && options_.rate_factor > 0.0 && real_time_factor_ < 0.9 * options_.rate_factor)
   {
     global.level = diagnostic_msgs::DiagnosticStatus::WARN;
     global.message = "slower than requested";
   }
-  global.values.push_back(keyValue("sim_time", str(sim_->time())));
-  global.values.push_back(keyValue("real_time_factor", str(real_time_factor_)));
+  global.values.push_back(keyValue("sim_time", toText(sim_->time())));
+  global.values.push_back(keyValue("real_time_factor", toText(real_time_factor_)));
   global.values.push_back(
-      keyValue("requested_rate_factor", options_.lockstep ? "lockstep" : str(options_.rate_factor)));
-  global.values.push_back(keyValue("collisions", str(sim_->collisionCount())));
-  global.values.push_back(keyValue("robots", str(sim_->robotCount())));
+      keyValue("requested_rate_factor", options_.lockstep ? "lockstep" : toText(options_.rate_factor)));
+  global.values.push_back(keyValue("collisions", toText(sim_->collisionCount())));
+  global.values.push_back(keyValue("robots", toText(sim_->robotCount())));
   size_t failed = 0;
   for (size_t i = 0; i < sim_->robotCount(); ++i)
   {
     failed += sim_->active(i) ? 0 : 1;
   }
-  global.values.push_back(keyValue("failed_robots", str(failed)));
+  global.values.push_back(keyValue("failed_robots", toText(failed)));
   array.status.push_back(global);
   for (size_t i = 0; i < io_.size(); ++i)
   {
@@ -407,7 +396,7 @@ void SimulatorRos::publishDiagnostics()
     {
       status.level = diagnostic_msgs::DiagnosticStatus::ERROR;
       status.message = std::string("failed (") + conditionName(state.condition) +
-                       " by ~fail_robot at t = " + str(state.failed_at) + " s): its topics are silent";
+                       " by ~fail_robot at t = " + toText(state.failed_at) + " s): its topics are silent";
     }
     else if (state.in_contact)
     {
@@ -423,21 +412,21 @@ void SimulatorRos::publishDiagnostics()
     {
       status.level = diagnostic_msgs::DiagnosticStatus::WARN;
       status.message =
-          "stopped by the watchdog: no cmd_vel for more than " + str(sim_->config().watchdog_timeout) + " s";
+          "stopped by the watchdog: no cmd_vel for more than " + toText(sim_->config().watchdog_timeout) + " s";
     }
     else if (state.last_command_time < 0.0)
     {
       status.message = "idle: no cmd_vel yet";
     }
-    status.values.push_back(keyValue("collisions", str(state.collisions)));
-    status.values.push_back(keyValue("closest_wall", str(state.closest_wall)));
-    status.values.push_back(keyValue("watchdog_stops", str(state.watchdog_stops)));
-    status.values.push_back(keyValue("rejected_commands", str(state.rejected_commands)));
+    status.values.push_back(keyValue("collisions", toText(state.collisions)));
+    status.values.push_back(keyValue("closest_wall", toText(state.closest_wall)));
+    status.values.push_back(keyValue("watchdog_stops", toText(state.watchdog_stops)));
+    status.values.push_back(keyValue("rejected_commands", toText(state.rejected_commands)));
     status.values.push_back(keyValue("motors_enabled", state.motors_enabled ? "true" : "false"));
     status.values.push_back(keyValue("condition", conditionName(state.condition)));
-    status.values.push_back(keyValue("failures", str(state.failures)));
-    status.values.push_back(keyValue("linear_velocity", str(state.v)));
-    status.values.push_back(keyValue("angular_velocity", str(state.omega)));
+    status.values.push_back(keyValue("failures", toText(state.failures)));
+    status.values.push_back(keyValue("linear_velocity", toText(state.v)));
+    status.values.push_back(keyValue("angular_velocity", toText(state.omega)));
     array.status.push_back(status);
   }
   diagnostics_pub_.publish(array);

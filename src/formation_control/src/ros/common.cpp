@@ -1,5 +1,7 @@
 #include "formation_control/ros/common.h"
 
+#include "formation_control/ros/diagnostics.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -175,10 +177,7 @@ void publishDiagnostic(ros::Publisher& publisher, const std::string& name, const
   status.message = message;
   for (const auto& kv : values)
   {
-    diagnostic_msgs::KeyValue pair;
-    pair.key = kv.first;
-    pair.value = kv.second;
-    status.values.push_back(pair);
+    status.values.push_back(keyValue(kv.first, kv.second));
   }
   array.status.push_back(status);
   publisher.publish(array);

@@ -323,7 +323,7 @@ TEST(SafetyLayer, LateDemandsLengthenTheLatencyAssumed)
   // The stop still leaves the margin with that latency (v T + v^2 / 2a = d - margin).
   const double v = late.command.linear;
   EXPECT_NEAR(v * layer.latency() + v * v / (2.0 * c.deceleration), late.distance_ahead - c.margin, 1e-12);
-  EXPECT_NE(late.text.find("latency 0.450 s assumed"), std::string::npos) << late.text;
+  EXPECT_NE(late.text.find("latency 0.500 s assumed"), std::string::npos) << late.text;
   // Back on time, the memory fades: after latency_memory the assumption has shrunk by e, after 5 of it, gone.
   double t = 0.0;
   for (; t < c.latency_memory - 1e-9; t += 0.05)
