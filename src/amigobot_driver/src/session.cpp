@@ -397,8 +397,7 @@ void Session::quantizeLocked()
   {
     // Wheel speeds in whole counts of the divisor, each within +-127 (ARIA's +128 wraps) and the speed limit.
     const double divisor = params_.vel2_divisor;
-    const long limit =
-        std::min(127L, static_cast<long>(std::floor(max_linear_m_s_ * 1000.0 / std::max(divisor, 1.0) + 1e-9)));
+    const long limit = std::min(127L, formation_design::wholeSteps(max_linear_m_s_ * 1000.0, std::max(divisor, 1.0)));
     const double v_mm_s = c.linear_m_s * 1000.0;
     const double dv_mm_s = c.angular_rad_s / params_.diff_conv;
     sent_vel2_left_ = static_cast<int>(vel2_left_.next((v_mm_s - dv_mm_s) / divisor, limit));

@@ -4,6 +4,11 @@
 
 namespace formation_design
 {
+long wholeSteps(double max, double step)
+{
+  return static_cast<long>(std::floor(std::max(0.0, max) / step + 1e-9));
+}
+
 long RemainderCarry::next(double value, long limit)
 {
   limit = std::max(0L, limit);
@@ -44,14 +49,10 @@ QuantizedCommand CommandQuantizer::next(double linear, double angular, double ma
   {
     linear = angular = 0.0;
   }
-  // The limits in whole steps, rounded down: what is sent never exceeds them.
-  const auto whole_steps = [](double max, double step) {
-    return static_cast<long>(std::floor(std::max(0.0, max) / step + 1e-9));
-  };
   QuantizedCommand q;
-  q.linear_units = linear_.next(linear / resolution_.linear_step, whole_steps(max_linear, resolution_.linear_step));
+  q.linear_units = linear_.next(linear / resolution_.linear_step, wholeSteps(max_linear, resolution_.linear_step));
   q.angular_units =
-      angular_.next(angular / resolution_.angular_step, whole_steps(max_angular, resolution_.angular_step));
+      angular_.next(angular / resolution_.angular_step, wholeSteps(max_angular, resolution_.angular_step));
   q.linear = static_cast<double>(q.linear_units) * resolution_.linear_step;
   q.angular = static_cast<double>(q.angular_units) * resolution_.angular_step;
   return q;

@@ -106,15 +106,16 @@ std::string SimOptions::validate() const
     out << "start_paused = true is invalid without wait_for_subscribers or wait_for_robot_subscribers: nothing "
            "would be waited for\n";
   }
-  const std::pair<const char*, double> command_numbers[] = {{"firmware_latency", firmware_latency},
-                                                            {"firmware_trans_accel", firmware_trans_accel},
-                                                            {"firmware_rot_accel_deg", firmware_rot_accel_deg}};
-  for (const auto& [name, value] : command_numbers)
+  if (!(firmware_latency >= 0.0) || !std::isfinite(firmware_latency))
   {
-    const bool latency = std::string(name) == "firmware_latency";
-    if (!std::isfinite(value) || value < 0.0 || (!latency && value == 0.0))
+    out << "firmware_latency = " << firmware_latency << " is invalid: must be >= 0 [s]\n";
+  }
+  for (const auto& [name, value] : {std::pair<const char*, double>{"firmware_trans_accel", firmware_trans_accel},
+                                    {"firmware_rot_accel_deg", firmware_rot_accel_deg}})
+  {
+    if (!(value > 0.0) || !std::isfinite(value))
     {
-      out << name << " = " << value << " is invalid: must be " << (latency ? ">= 0 [s]" : "> 0") << "\n";
+      out << name << " = " << value << " is invalid: must be > 0\n";
     }
   }
   SimOptions derived = *this;

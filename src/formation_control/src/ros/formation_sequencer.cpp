@@ -19,10 +19,9 @@ FormationSequencer::FormationSequencer(ros::NodeHandle nh, ros::NodeHandle pnh) 
   const std::string platoon_topic = params.text("platoon_topic", "/platoon/state");
   sync_ = std::make_unique<SyncPort>(params, pnh);
   params.throwIfAnyProblem();
-  origin_at_start_ = origin == "start";
-  if (origin == "formation")
+  origin_ = origin == "start" ? Origin::START : (origin == "formation" ? Origin::FORMATION : Origin::ZERO);
+  if (origin_ == Origin::FORMATION)
   {
-    waiting_for_formation_ = true;
     platoon_sub_ = nh.subscribe(platoon_topic, 5, &FormationSequencer::onPlatoon, this);
   }
   cursor_ = std::make_unique<ScheduleCursor>(run_schedule ? design_.scenario.schedule : std::vector<ScheduleEntry>());
@@ -76,13 +75,13 @@ void FormationSequencer::onPlatoon(const PlatoonState::ConstPtr& msg)
 
 void FormationSequencer::runSchedule(double now)
 {
-  if (!origin_set_ && waiting_for_formation_)
+  if (!origin_set_ && origin_ == Origin::FORMATION)
   {
-    return;  // time_origin formation: not started yet
+    return;  // not started yet (onPlatoon sets the origin)
   }
   if (!origin_set_)
   {
-    time_origin_ = origin_at_start_ ? now : 0.0;
+    time_origin_ = origin_ == Origin::START ? now : 0.0;
     origin_set_ = true;
   }
   FormationEvent event;

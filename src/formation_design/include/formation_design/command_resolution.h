@@ -38,6 +38,10 @@ private:
   int last_sign_ = 0;
 };
 
+/// How many whole steps fit in max (>= 0; a hair of round-off tolerated): a limit in units that what is sent never
+/// exceeds.
+long wholeSteps(double max, double step);
+
 /// A unicycle command as VEL + RVEL carry it: linear in steps of linear_step [m/s] (VEL: 1 mm/s), angular in steps
 /// of angular_step [rad/s] (RVEL: 1 deg/s).
 struct CommandResolution

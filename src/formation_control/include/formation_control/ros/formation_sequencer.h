@@ -35,9 +35,14 @@ private:
   std::unique_ptr<ScheduleCursor> cursor_;
   double time_origin_ = 0.0;  ///< [s] on the ROS clock
   bool origin_set_ = false;
-  bool origin_at_start_ = false;
-  bool waiting_for_formation_ = false;  ///< time_origin formation: the origin is the formation's first broadcast
-  std::mutex mutex_;                    ///< the timer and the broadcast may run on two of a manager's threads
+  /// time_origin: sim time 0, this node's first run, or the formation's first broadcast with every robot.
+  enum class Origin
+  {
+    ZERO,
+    START,
+    FORMATION
+  } origin_ = Origin::ZERO;
+  std::mutex mutex_;  ///< the timer and the broadcast may run on two of a manager's threads
   uint32_t next_id_ = 1;
   ros::Publisher command_pub_;
   ros::ServiceServer switch_srv_;
